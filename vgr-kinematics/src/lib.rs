@@ -1,0 +1,52 @@
+//! Geometry for a 4-DOF (x, y, z, θ) eye-in-hand arm: world poses, image
+//! states, the pinhole camera model, the interaction matrix and its inverse,
+//! and the two computed-kinematics calibrations of the thesis (§4.1 linear,
+//! §6.2 neural).
+//!
+//! # Frames and units (every vgr crate uses these)
+//!
+//! * **World**: right-handed, millimetres, `z` up, the table top at `z = 0`.
+//!   A [`WorldPose`] is the arm's tool point (the centre between the fingertips)
+//!   and `theta` its rotation about world `z`, in radians, counter-clockwise
+//!   seen from above.
+//! * **Eye-in-hand camera**: rigidly mounted on the tool, looking down. With
+//!   `theta = 0` and no mount error, image `u` (right) runs along world `+x`
+//!   and image `v` (down) along world `−y`; the camera frame is the tool frame
+//!   turned by π about `x` (camera `z` points down, into the scene).
+//! * **Image**: pixels, origin at the top-left pixel's centre, `u` right, `v`
+//!   down. An [`ImageState`] is `(u, v)` the target centroid in the eye-in-hand
+//!   image, `w` the vertical pixel distance in the side camera between the
+//!   gripper's lowest point and the part's top, and `theta` the target's
+//!   orientation in the eye-in-hand image (radians).
+//! * **Side camera**: fixed, looking along world `+x`; its image rows grow
+//!   towards world `−z`.
+
+mod camera;
+mod error;
+mod types;
+
+pub use camera::{CameraMount, PinholeCamera};
+pub use error::KinematicsError;
+pub use types::{ImageState, WorldOffset, WorldPose};
+
+/// Computed kinematics: the single open-loop move of the hybrid positioner.
+///
+/// Given where the target appears ([`ImageState`]), say where it is relative
+/// to the tool, as the world motion that would bring the tool onto it.
+pub trait ComputedKinematics {
+    /// The world offset from the current tool pose to the pose at which the
+    /// target would be seen at the desired image state.
+    fn target_offset(&self, s: &ImageState) -> Result<WorldOffset, KinematicsError>;
+}
+
+impl<T: ComputedKinematics + ?Sized> ComputedKinematics for &T {
+    fn target_offset(&self, s: &ImageState) -> Result<WorldOffset, KinematicsError> {
+        (**self).target_offset(s)
+    }
+}
+
+impl<T: ComputedKinematics + ?Sized> ComputedKinematics for Box<T> {
+    fn target_offset(&self, s: &ImageState) -> Result<WorldOffset, KinematicsError> {
+        (**self).target_offset(s)
+    }
+}

@@ -1,0 +1,120 @@
+use nalgebra::Vector4;
+
+/// A 4-DOF tool pose in the world: position in mm, rotation about world `z`
+/// in radians.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct WorldPose {
+    /// mm.
+    pub x: f64,
+    /// mm.
+    pub y: f64,
+    /// mm, height of the tool point above the table.
+    pub z: f64,
+    /// rad, counter-clockwise seen from above.
+    pub theta: f64,
+}
+
+/// A 4-DOF motion in the world frame: mm and rad.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct WorldOffset {
+    /// mm.
+    pub dx: f64,
+    /// mm.
+    pub dy: f64,
+    /// mm.
+    pub dz: f64,
+    /// rad.
+    pub dtheta: f64,
+}
+
+/// The image features the positioner regulates: `(u, v)` the target centroid
+/// in the eye-in-hand image (px), `w` the side-camera gap between gripper and
+/// part top (px), `theta` the target angle in the eye-in-hand image (rad).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ImageState {
+    /// px, right.
+    pub u: f64,
+    /// px, down.
+    pub v: f64,
+    /// px, side camera.
+    pub w: f64,
+    /// rad.
+    pub theta: f64,
+}
+
+macro_rules! vector4_conversions {
+    ($t:ident, $a:ident, $b:ident, $c:ident, $d:ident) => {
+        impl $t {
+            /// Creates a value from its four components.
+            pub const fn new($a: f64, $b: f64, $c: f64, $d: f64) -> Self {
+                Self { $a, $b, $c, $d }
+            }
+
+            /// The components as a column vector, in declaration order.
+            pub fn to_vector(&self) -> Vector4<f64> {
+                Vector4::new(self.$a, self.$b, self.$c, self.$d)
+            }
+
+            /// Builds a value from a column vector, in declaration order.
+            pub fn from_vector(v: &Vector4<f64>) -> Self {
+                Self::new(v[0], v[1], v[2], v[3])
+            }
+
+            /// True when every component is finite.
+            pub fn is_finite(&self) -> bool {
+                self.$a.is_finite()
+                    && self.$b.is_finite()
+                    && self.$c.is_finite()
+                    && self.$d.is_finite()
+            }
+        }
+
+        impl From<$t> for Vector4<f64> {
+            fn from(value: $t) -> Self {
+                value.to_vector()
+            }
+        }
+
+        impl From<Vector4<f64>> for $t {
+            fn from(value: Vector4<f64>) -> Self {
+                Self::from_vector(&value)
+            }
+        }
+    };
+}
+
+vector4_conversions!(WorldPose, x, y, z, theta);
+vector4_conversions!(WorldOffset, dx, dy, dz, dtheta);
+vector4_conversions!(ImageState, u, v, w, theta);
+
+impl WorldPose {
+    /// This pose moved by `offset`.
+    pub fn offset_by(&self, offset: &WorldOffset) -> WorldPose {
+        WorldPose::new(
+            self.x + offset.dx,
+            self.y + offset.dy,
+            self.z + offset.dz,
+            self.theta + offset.dtheta,
+        )
+    }
+
+    /// The offset that takes `self` to `other`.
+    pub fn offset_to(&self, other: &WorldPose) -> WorldOffset {
+        WorldOffset::new(
+            other.x - self.x,
+            other.y - self.y,
+            other.z - self.z,
+            other.theta - self.theta,
+        )
+    }
+}
+
+impl std::ops::Add<WorldOffset> for WorldPose {
+    type Output = WorldPose;
+    fn add(self, rhs: WorldOffset) -> WorldPose {
+        self.offset_by(&rhs)
+    }
+}

@@ -13,3 +13,9 @@ pub use vgr_servo as servo;
 #[cfg(feature = "sim")]
 pub use vgr_sim as sim;
 pub use vgr_vision as vision;
+
+pub mod cell;
+mod error;
+pub mod positioning;
+
+pub use error::Error;

@@ -23,10 +23,12 @@
 
 mod camera;
 mod error;
+mod side_camera;
 mod types;
 
 pub use camera::{CameraMount, PinholeCamera};
 pub use error::KinematicsError;
+pub use side_camera::SideCamera;
 pub use types::{ImageState, WorldOffset, WorldPose};
 
 /// Computed kinematics: the single open-loop move of the hybrid positioner.

@@ -23,12 +23,16 @@
 
 mod camera;
 mod error;
+mod jacobian;
 mod side_camera;
+mod synthetic;
 mod types;
 
 pub use camera::{CameraMount, PinholeCamera};
 pub use error::KinematicsError;
+pub use jacobian::{MIN_DETERMINANT, ServoGeometry, interaction_matrix, inverse_jacobian};
 pub use side_camera::SideCamera;
+pub use synthetic::point_image_state;
 pub use types::{ImageState, WorldOffset, WorldPose};
 
 /// Computed kinematics: the single open-loop move of the hybrid positioner.

@@ -21,19 +21,28 @@
 //! * **Side camera**: fixed, looking along world `+x`; its image rows grow
 //!   towards world `−z`.
 
+mod calibration;
 mod camera;
 mod error;
 mod jacobian;
+mod linear;
+mod neural;
 mod side_camera;
 mod synthetic;
+mod two_box;
 mod types;
 
+pub use calibration::CalibrationSample;
 pub use camera::{CameraMount, PinholeCamera};
 pub use error::KinematicsError;
 pub use jacobian::{MIN_DETERMINANT, ServoGeometry, interaction_matrix, inverse_jacobian};
+pub use linear::{DepthPolynomial, LinearCalibration};
+pub use neural::{InputDomain, NeuralCalibration, NeuralConfig};
 pub use side_camera::SideCamera;
 pub use synthetic::point_image_state;
+pub use two_box::{MM_PER_INCH, SampleBox, TwoBoxWorkspace};
 pub use types::{ImageState, WorldOffset, WorldPose};
+pub use vgr_nn::{TrainConfig, TrainReport};
 
 /// Computed kinematics: the single open-loop move of the hybrid positioner.
 ///

@@ -58,6 +58,44 @@ impl Normalization {
         Ok(Self { offset, scale })
     }
 
+    /// The map giving each component of `rows` (row-major, `width` wide)
+    /// zero mean and unit standard deviation; a constant component is only
+    /// centred.
+    pub fn standard(rows: &[f64], width: usize) -> Result<Self, NnError> {
+        if width == 0 || rows.is_empty() {
+            return Err(NnError::EmptyDataset);
+        }
+        ensure_len("rows (flat)", rows.len() / width * width, rows.len())?;
+        ensure_all_finite("rows", rows)?;
+        let n = (rows.len() / width) as f64;
+        let mut mean = vec![0.0; width];
+        for row in rows.chunks_exact(width) {
+            mean.iter_mut().zip(row).for_each(|(m, &x)| *m += x / n);
+        }
+        let mut var = vec![0.0; width];
+        for row in rows.chunks_exact(width) {
+            for ((v, &x), &m) in var.iter_mut().zip(row).zip(&mean) {
+                *v += (x - m) * (x - m) / n;
+            }
+        }
+        let scale = var
+            .iter()
+            .zip(&mean)
+            .map(|(&v, &m): (&f64, &f64)| {
+                let sd = v.sqrt();
+                if sd > f64::EPSILON * m.abs().max(1.0) && (1.0 / sd).is_finite() {
+                    1.0 / sd
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        Ok(Self {
+            offset: mean,
+            scale,
+        })
+    }
+
     /// Number of components.
     pub fn width(&self) -> usize {
         self.offset.len()
@@ -478,6 +516,25 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    #[test]
+    fn standard_gives_zero_mean_unit_variance() {
+        let rows = [1.0, 7.0, 3.0, 7.0, 5.0, 7.0];
+        let n = Normalization::standard(&rows, 2).expect("data");
+        let mut out = [0.0; 2];
+        let mut sum = [0.0; 2];
+        let mut sq = [0.0; 2];
+        for row in rows.chunks_exact(2) {
+            n.apply(row, &mut out);
+            for k in 0..2 {
+                sum[k] += out[k];
+                sq[k] += out[k] * out[k];
+            }
+        }
+        assert!(sum[0].abs() < 1e-12 && (sq[0] / 3.0 - 1.0).abs() < 1e-12);
+        assert_eq!(sum[1], 0.0);
+        assert_eq!(n.scale[1], 1.0);
     }
 
     #[test]

@@ -71,8 +71,9 @@ pub struct TrainConfig {
     pub target_error: f64,
     /// Stop after this many epochs at the latest.
     pub max_epochs: usize,
-    /// Fit the min–max normalisation to the data (inputs and outputs onto
-    /// `[−1, 1]`) before training; otherwise keep the model's own.
+    /// Fit the normalisation to the data before training (every input and
+    /// output standardised to zero mean and unit standard deviation, see
+    /// [`Normalization::standard`]); otherwise keep the model's own.
     pub normalize: bool,
     /// Seed of the sample order in online mode.
     pub shuffle_seed: u64,
@@ -241,8 +242,8 @@ impl Mlp {
     ) -> Result<TrainReport, NnError> {
         let (n_in, n_out, n) = (self.input_width(), self.output_width(), data.len());
         if config.normalize {
-            let input = Normalization::min_max(data.inputs(), n_in)?;
-            let output = Normalization::min_max(data.targets(), n_out)?;
+            let input = Normalization::standard(data.inputs(), n_in)?;
+            let output = Normalization::standard(data.targets(), n_out)?;
             self.set_normalization_unchecked(input, output);
         }
         let mut inputs = vec![0.0; data.inputs().len()];

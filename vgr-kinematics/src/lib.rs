@@ -17,9 +17,24 @@
 //!   down. An [`ImageState`] is `(u, v)` the target centroid in the eye-in-hand
 //!   image, `w` the vertical pixel distance in the side camera between the
 //!   gripper's lowest point and the part's top, and `theta` the target's
-//!   orientation in the eye-in-hand image (radians).
+//!   orientation in the eye-in-hand image (radians), measured
+//!   counter-clockwise as the image is displayed (`atan2(−Δv, Δu)`): it
+//!   equals the target's world angle minus the camera heading, so it turns
+//!   by `−dθ` when the tool turns by `dθ`. (A moment angle computed as
+//!   `½·atan2(2μ11, μ20 − μ02)` in `v`-down pixel coordinates is its
+//!   negative.)
 //! * **Side camera**: fixed, looking along world `+x`; its image rows grow
 //!   towards world `−z`.
+//!
+//! # Contents
+//!
+//! * [`interaction_matrix`], [`inverse_jacobian`] with the controller's
+//!   nominal [`ServoGeometry`] (§4.2; the derivation is in their docs).
+//! * [`LinearCalibration`] (§4.1) and [`NeuralCalibration`] (§6.2), both
+//!   [`ComputedKinematics`], fitted from [`CalibrationSample`]s recorded on a
+//!   plan such as [`TwoBoxWorkspace`].
+//! * [`point_image_state`]: the image state an ideal point target produces,
+//!   for tests without rendering.
 
 mod calibration;
 mod camera;

@@ -386,3 +386,55 @@ proptest! {
         }
     }
 }
+
+fn arbitrary_sample() -> impl Strategy<Value = CalibrationSample> {
+    let value = prop_oneof![8 => -500.0..500.0f64, 1 => Just(f64::NAN), 1 => Just(0.0)];
+    (
+        proptest::array::uniform4(value.clone()),
+        proptest::array::uniform4(value),
+    )
+        .prop_map(|(p, s)| {
+            CalibrationSample::new(
+                WorldPose::new(p[0], p[1], p[2], p[3]),
+                ImageState::new(s[0], s[1], s[2], s[3]),
+            )
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Arbitrary sample sets: a calibration or a typed error, never a panic.
+    #[test]
+    fn fits_never_panic(
+        samples in proptest::collection::vec(arbitrary_sample(), 0..24),
+        desired in proptest::array::uniform4(-500.0..500.0f64),
+    ) {
+        let desired = ImageState::new(desired[0], desired[1], desired[2], desired[3]);
+        if let Ok(linear) = LinearCalibration::fit(&samples, &desired) {
+            prop_assert!(linear.slope_x().is_finite() && linear.slope_y().is_finite());
+        }
+        let config = NeuralConfig {
+            hidden: 4,
+            train: vgr_kinematics::TrainConfig { max_epochs: 3, ..Default::default() },
+            ..NeuralConfig::default()
+        };
+        if let Ok(neural) = NeuralCalibration::fit(&samples, &desired, &config) {
+            prop_assert!(neural.domain().check(&desired).is_ok());
+        }
+    }
+
+    /// Any tool pose: the state of a point target or a typed error.
+    #[test]
+    fn point_projection_never_panics(
+        pose in proptest::array::uniform4(proptest::num::f64::ANY),
+        angle in proptest::num::f64::ANY,
+    ) {
+        let camera = PinholeCamera::default();
+        let side = SideCamera::default();
+        let tool = WorldPose::new(pose[0], pose[1], pose[2], pose[3]);
+        if let Ok(s) = point_image_state(&camera, &side, &TARGET, angle, &tool) {
+            prop_assert!(s.theta.abs() <= std::f64::consts::PI);
+        }
+    }
+}

@@ -438,3 +438,30 @@ proptest! {
         }
     }
 }
+
+/// A trained calibration saved as JSON and loaded back gives the same
+/// offsets (to the last bits serde_json may round).
+#[cfg(feature = "serde")]
+#[test]
+fn calibrations_survive_json() {
+    let t = trained();
+    let neural: NeuralCalibration =
+        serde_json::from_str(&serde_json::to_string(&t.neural).expect("save")).expect("load");
+    let linear: LinearCalibration =
+        serde_json::from_str(&serde_json::to_string(&t.linear).expect("save")).expect("load");
+    let s = ImageState {
+        u: t.neural.desired().u + 15.0,
+        w: t.neural.desired().w + 40.0,
+        ..*t.neural.desired()
+    };
+    for (a, b) in [
+        (t.neural.target_offset(&s), neural.target_offset(&s)),
+        (t.linear.target_offset(&s), linear.target_offset(&s)),
+    ] {
+        let (a, b) = (
+            a.expect("offset").to_vector(),
+            b.expect("offset").to_vector(),
+        );
+        assert!((a - b).norm() < 1e-9, "{a} vs {b}");
+    }
+}

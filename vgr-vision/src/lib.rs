@@ -7,8 +7,13 @@
 
 mod boundary_image;
 mod error;
+mod shell;
+mod window;
 
 pub use boundary_image::{
     BACKGROUND, BoundaryImage, INTERIOR, decode_orientation, encode_orientation,
 };
 pub use error::VisionError;
+pub use shell::{
+    MAX_NORMAL_RADIUS, MAX_SMOOTHING_ITERATIONS, ShellParams, boundary_image, fill_holes,
+};

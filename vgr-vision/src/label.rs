@@ -1,0 +1,259 @@
+//! 8-connected brushfire labelling (§3.1) with features accumulated during
+//! the fill.
+
+use image::{GrayImage, ImageBuffer, Luma};
+
+use crate::blob::{Accumulator, Blob};
+
+/// Label image (0 background, `k` for `blobs[k − 1]`) and the blobs in the
+/// raster order of their first pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Labelling {
+    /// One label per pixel.
+    pub labels: ImageBuffer<Luma<u32>, Vec<u32>>,
+    /// The blobs; `blobs[k − 1].label == k`.
+    pub blobs: Vec<Blob>,
+}
+
+impl Labelling {
+    /// The blob with label `label`, if any.
+    pub fn blob(&self, label: u32) -> Option<&Blob> {
+        let index = usize::try_from(label).ok()?.checked_sub(1)?;
+        self.blobs.get(index)
+    }
+
+    /// A mask (255 on the blob, 0 elsewhere) of the blob with label `label`;
+    /// all zero if there is no such blob.
+    pub fn mask(&self, label: u32) -> GrayImage {
+        let (w, h) = self.labels.dimensions();
+        let raw = self
+            .labels
+            .as_raw()
+            .iter()
+            .map(|&l| if l == label && l != 0 { 255 } else { 0 })
+            .collect();
+        GrayImage::from_raw(w, h, raw).unwrap_or_else(|| GrayImage::new(w, h))
+    }
+}
+
+/// Labels the 8-connected regions of nonzero pixels (§3.1) and measures each
+/// one while it burns.
+///
+/// The brushfire keeps its pending pixels on an explicit stack (no
+/// recursion), so an all-white 4096×4096 image is one blob, not a stack
+/// overflow. Area, boundary count, moments and bounding box are accumulated as
+/// the fire visits each pixel; the chain-code perimeter length comes from one
+/// trace of the outer contour starting at the blob's seed.
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// let mut img = GrayImage::new(20, 10);
+/// for y in 2..6 { for x in 2..8 { img.put_pixel(x, y, Luma([255])); } }
+/// img.put_pixel(15, 8, Luma([255]));
+/// let labelling = vgr_vision::label_blobs(&img);
+/// assert_eq!(labelling.blobs.len(), 2);
+/// assert_eq!(labelling.blobs[0].area, 24);
+/// assert_eq!(labelling.blobs[0].centroid, (4.5, 3.5));
+/// assert_eq!(labelling.labels.get_pixel(15, 8)[0], 2);
+/// ```
+pub fn label_blobs(image: &GrayImage) -> Labelling {
+    let (w, h) = image.dimensions();
+    let mut state: Vec<u8> = image.as_raw().iter().map(|&p| u8::from(p != 0)).collect();
+    let mut labels = vec![0u32; state.len()];
+    let blobs = brushfire(&mut state, w, h, Some(&mut labels));
+    let labels = ImageBuffer::from_raw(w, h, labels).unwrap_or_else(|| ImageBuffer::new(w, h));
+    Labelling { labels, blobs }
+}
+
+/// Pixel states during the fire.
+const BACKGROUND: u8 = 0;
+const UNBURNT: u8 = 1;
+const BURNT: u8 = 2;
+
+/// The brushfire over a state buffer (0 background, 1 foreground) of a
+/// `w × h` image; foreground ends up 2. Writes labels when given a buffer.
+pub(crate) fn brushfire(
+    state: &mut [u8],
+    w: u32,
+    h: u32,
+    mut labels: Option<&mut [u32]>,
+) -> Vec<Blob> {
+    let (wu, hu) = (w as usize, h as usize);
+    let mut blobs = Vec::new();
+    if wu == 0 || hu == 0 || state.len() != wu * hu {
+        return blobs;
+    }
+    let mut stack: Vec<(u32, u32)> = Vec::new();
+    for start in 0..state.len() {
+        if state[start] != UNBURNT {
+            continue;
+        }
+        let label = blobs.len() as u32 + 1;
+        let seed = ((start % wu) as u32, (start / wu) as u32);
+        let mut acc = Accumulator::new(seed);
+        state[start] = BURNT;
+        stack.push(seed);
+        while let Some((x, y)) = stack.pop() {
+            let i = y as usize * wu + x as usize;
+            if let Some(labels) = labels.as_deref_mut() {
+                labels[i] = label;
+            }
+            let interior = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
+            if interior {
+                let on_boundary = state[i - 1] == BACKGROUND
+                    || state[i + 1] == BACKGROUND
+                    || state[i - wu] == BACKGROUND
+                    || state[i + wu] == BACKGROUND;
+                acc.add(x, y, on_boundary, false);
+                // Unrolled 8-neighbourhood: no bounds arithmetic on the hot path.
+                for (j, nx, ny) in [
+                    (i - wu - 1, x - 1, y - 1),
+                    (i - wu, x, y - 1),
+                    (i - wu + 1, x + 1, y - 1),
+                    (i - 1, x - 1, y),
+                    (i + 1, x + 1, y),
+                    (i + wu - 1, x - 1, y + 1),
+                    (i + wu, x, y + 1),
+                    (i + wu + 1, x + 1, y + 1),
+                ] {
+                    if state[j] == UNBURNT {
+                        state[j] = BURNT;
+                        stack.push((nx, ny));
+                    }
+                }
+            } else {
+                // On the image border: off-image pixels are background.
+                let fg = |state: &[u8], dx: i64, dy: i64| {
+                    let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
+                    nx >= 0
+                        && ny >= 0
+                        && nx < i64::from(w)
+                        && ny < i64::from(h)
+                        && state[ny as usize * wu + nx as usize] != BACKGROUND
+                };
+                let on_boundary =
+                    !(fg(state, -1, 0) && fg(state, 1, 0) && fg(state, 0, -1) && fg(state, 0, 1));
+                acc.add(x, y, on_boundary, true);
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
+                        if nx < 0 || ny < 0 || nx >= i64::from(w) || ny >= i64::from(h) {
+                            continue;
+                        }
+                        let j = ny as usize * wu + nx as usize;
+                        if state[j] == UNBURNT {
+                            state[j] = BURNT;
+                            stack.push((nx as u32, ny as u32));
+                        }
+                    }
+                }
+            }
+        }
+        let length = outer_contour_length(state, w, h, seed);
+        blobs.push(acc.finish(label, length));
+    }
+    blobs
+}
+
+/// Moore-neighbour directions, clockwise on screen (y down), starting West.
+const DIRS: [(i64, i64); 8] = [
+    (-1, 0),
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+];
+
+/// Kulpa's correction π(1 + √2)/8 ≈ 0.948 for the 8-chain length.
+const KULPA: f64 = std::f64::consts::PI * (1.0 + std::f64::consts::SQRT_2) / 8.0;
+
+/// Corrected chain-code length of the outer contour of the blob whose first
+/// raster pixel is `seed` (see [`Blob::perimeter_length`]). Any nonzero pixel
+/// 8-adjacent to the blob belongs to it, so "nonzero" is the membership test.
+fn outer_contour_length(state: &[u8], w: u32, h: u32, seed: (u32, u32)) -> f64 {
+    let fg = |x: i64, y: i64| {
+        x >= 0
+            && y >= 0
+            && x < i64::from(w)
+            && y < i64::from(h)
+            && state[y as usize * w as usize + x as usize] != BACKGROUND
+    };
+    let start = (i64::from(seed.0), i64::from(seed.1));
+    // Moore tracing: sweep clockwise around the current pixel from the
+    // backtrack direction (a background neighbour) to the next contour pixel.
+    // The seed's West neighbour is background (nothing precedes it in raster
+    // order), so the first sweep starts there.
+    let next = |c: (i64, i64), back: usize| -> Option<(usize, usize)> {
+        (1..=8).map(|i| (back + i) % 8).find_map(|k| {
+            let (dx, dy) = DIRS[k];
+            fg(c.0 + dx, c.1 + dy).then(|| {
+                // The new backtrack is the swept pixel before the hit, seen
+                // from the new pixel.
+                let (bx, by) = DIRS[(k + 7) % 8];
+                let rel = (c.0 + bx - (c.0 + dx), c.1 + by - (c.1 + dy));
+                let back = DIRS.iter().position(|&d| d == rel).unwrap_or(0);
+                (k, back)
+            })
+        })
+    };
+    let Some((first_k, first_back)) = next(start, 0) else {
+        // A lone pixel: no steps, only the half-pixel offset.
+        return std::f64::consts::PI;
+    };
+    let (mut axis, mut diagonal) = (0u64, 0u64);
+    let (mut c, mut k, mut back) = (start, first_k, first_back);
+    // Jacob's stopping criterion: stop on leaving the seed the way we first
+    // left it. Each pixel is left in at most 8 directions, which bounds the
+    // loop even for malformed input.
+    let limit = 8 * (u64::from(w) * u64::from(h)) + 8;
+    loop {
+        if k % 2 == 0 {
+            axis += 1
+        } else {
+            diagonal += 1
+        }
+        c = (c.0 + DIRS[k].0, c.1 + DIRS[k].1);
+        let Some((nk, nb)) = next(c, back) else { break };
+        if (c == start && nk == first_k) || axis + diagonal >= limit {
+            break;
+        }
+        (k, back) = (nk, nb);
+    }
+    KULPA * (axis as f64 + std::f64::consts::SQRT_2 * diagonal as f64) + std::f64::consts::PI
+}
+
+/// Burns only the blob containing `seed` in a 0/1 state buffer and returns
+/// per-pixel membership.
+pub(crate) fn burn_one(state: &mut [u8], w: u32, h: u32, seed: (u32, u32)) -> Vec<bool> {
+    let (wu, hu) = (w as usize, h as usize);
+    let mut member = vec![false; state.len()];
+    if seed.0 >= w || seed.1 >= h || state.len() != wu * hu {
+        return member;
+    }
+    let start = seed.1 as usize * wu + seed.0 as usize;
+    if state[start] != UNBURNT {
+        return member;
+    }
+    state[start] = BURNT;
+    let mut stack = vec![seed];
+    while let Some((x, y)) = stack.pop() {
+        member[y as usize * wu + x as usize] = true;
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
+                if nx < 0 || ny < 0 || nx >= i64::from(w) || ny >= i64::from(h) {
+                    continue;
+                }
+                let j = ny as usize * wu + nx as usize;
+                if state[j] == UNBURNT {
+                    state[j] = BURNT;
+                    stack.push((nx as u32, ny as u32));
+                }
+            }
+        }
+    }
+    member
+}

@@ -1,0 +1,127 @@
+//! Orientation of parts with n-fold symmetry (§3.2.1), where the inertial
+//! axis is undefined.
+//!
+//! Angles are measured like [`Blob::orientation`]: from +x toward +y in pixel
+//! coordinates. A polygon's rotation ψ is the direction of one of its side
+//! normals, so an axis-aligned square or a hexagon with vertical left and
+//! right sides has ψ = 0; ψ is defined modulo 2π/n.
+
+use std::f64::consts::PI;
+
+use crate::blob::Blob;
+use crate::error::VisionError;
+use crate::label::Labelling;
+
+fn check_sides(sides: u32) -> Result<f64, VisionError> {
+    if sides < 3 {
+        return Err(VisionError::InvalidParameter {
+            name: "sides",
+            reason: format!("a polygon needs at least 3 sides, got {sides}"),
+        });
+    }
+    Ok(f64::from(sides))
+}
+
+/// Rotation of a regular n-gon from its area and bounding-box width (§3.2.1),
+/// folded into `[0, π/n]` for even n and `[0, π/2n]` for odd n.
+///
+/// Derived relation (the printed Eqs. 8–11 disagree with each other by a
+/// factor 4 inside the root): a regular n-gon of circumradius R has area
+/// `A = (n/2)·R²·sin(2π/n)`, so `R = √(2A / (n·sin(2π/n)))`. Its x-extent is
+/// `R·(cos d₀ + cos d₁)` where d₀, d₁ are the angular distances from the +x and
+/// −x directions to the nearest vertices:
+/// - even n: d₀ = d₁ = π/n − ψ', so `a = 2R·cos(π/n − ψ')` and
+///   `ψ' = π/n − acos(a / 2R)`;
+/// - odd n: d₀ + d₁ = π/n, so `a = 2R·cos(π/2n)·cos(π/2n − ψ')` and
+///   `ψ' = π/2n − acos(a / (2R·cos(π/2n)))`,
+///
+/// with ψ' the rotation ψ folded by the symmetries the width cannot see: the
+/// n-fold rotation, the mirror image (which has the same bounding box) and,
+/// for odd n, the point reflection. The width is stationary at both ends of
+/// the fold, so there the angle is only good to about √(Δa/R) rad for a width
+/// error Δa; [`polygon_angle_from_moments`] has no such weak spot.
+///
+/// # Errors
+/// [`VisionError::InvalidParameter`] for fewer than 3 sides or a blob without
+/// area.
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// // An axis-aligned 41×41 square.
+/// let img = GrayImage::from_fn(60, 60, |x, y| Luma([if (10..51).contains(&x) && (10..51).contains(&y) { 255 } else { 0 }]));
+/// let blob = &vgr_vision::label_blobs(&img).blobs[0];
+/// let psi = vgr_vision::polygon_angle(blob, 4).unwrap();
+/// assert!(psi.to_degrees() < 6.0);
+/// ```
+pub fn polygon_angle(blob: &Blob, sides: u32) -> Result<f64, VisionError> {
+    let n = check_sides(sides)?;
+    if blob.area == 0 {
+        return Err(VisionError::InvalidParameter {
+            name: "blob",
+            reason: "the blob has no area".into(),
+        });
+    }
+    let radius = (2.0 * blob.area as f64 / (n * (2.0 * PI / n).sin())).sqrt();
+    let width = f64::from(blob.bbox.width());
+    let angle = if sides.is_multiple_of(2) {
+        PI / n - (width / (2.0 * radius)).clamp(-1.0, 1.0).acos()
+    } else {
+        let c = (PI / (2.0 * n)).cos();
+        PI / (2.0 * n) - (width / (2.0 * radius * c)).clamp(-1.0, 1.0).acos()
+    };
+    Ok(angle.max(0.0))
+}
+
+/// Rotation ψ in `[0, 2π/n)` of a part with n-fold symmetry from its n-th
+/// order complex moment `Cₙ = Σ (z − z̄)ⁿ`, `z = x + iy` over the blob's
+/// pixels.
+///
+/// For an n-fold symmetric shape every lower non-zero-order moment of this
+/// kind vanishes, while `Cₙ` turns by `nφ` when the shape turns by φ; for a
+/// regular n-gon the far vertices dominate, so `arg Cₙ = n·(ψ + π/n)`
+/// (a vertex sits at ψ + π/n). Unlike [`polygon_angle`] this sees the sign
+/// of the rotation and is well conditioned at every angle.
+///
+/// # Errors
+/// [`VisionError::InvalidParameter`] for fewer than 3 sides or a label with
+/// no blob; [`VisionError::NoOrientation`] when `|Cₙ|` is negligible (a
+/// disc, or a shape without n-fold structure).
+pub fn polygon_angle_from_moments(
+    labelling: &Labelling,
+    label: u32,
+    sides: u32,
+) -> Result<f64, VisionError> {
+    let n = check_sides(sides)?;
+    let blob = labelling
+        .blob(label)
+        .ok_or_else(|| VisionError::InvalidParameter {
+            name: "label",
+            reason: format!("no blob has label {label}"),
+        })?;
+    let (cx, cy) = blob.centroid;
+    let bb = blob.bbox;
+    let (mut re, mut im, mut norm) = (0f64, 0f64, 0f64);
+    let width = labelling.labels.width() as usize;
+    let raw = labelling.labels.as_raw();
+    for y in bb.top..=bb.bottom {
+        let row = &raw[y as usize * width..][..width];
+        for x in bb.left..=bb.right {
+            if row[x as usize] != label {
+                continue;
+            }
+            let (dx, dy) = (f64::from(x) - cx, f64::from(y) - cy);
+            let r2 = dx * dx + dy * dy;
+            let (r, phi) = (r2.sqrt(), dy.atan2(dx));
+            let rn = r.powf(n);
+            re += rn * (n * phi).cos();
+            im += rn * (n * phi).sin();
+            norm += rn;
+        }
+    }
+    // |Cₙ| relative to Σ rⁿ: about 0.1–0.3 for polygons, ≲ 0.01 for a disc.
+    if norm <= 0.0 || re.hypot(im) < 0.02 * norm {
+        return Err(VisionError::NoOrientation { sides });
+    }
+    let vertex = im.atan2(re) / n;
+    Ok((vertex - PI / n).rem_euclid(2.0 * PI / n))
+}

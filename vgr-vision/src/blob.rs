@@ -70,11 +70,12 @@ pub struct Blob {
     /// holes included.
     pub perimeter: u64,
     /// Length of the outer contour in px: the 8-connected chain code through
-    /// the outer boundary pixels, axis steps 1 and diagonal steps √2, scaled by
-    /// Kulpa's factor π(1 + √2)/8 (the mean over orientations of the chain's
-    /// overestimate), plus π for the half pixel between the pixel-centre
-    /// contour and the true edge (an outward offset d lengthens a closed curve
-    /// by 2πd). A digital disc of radius r reads ≈ 2πr.
+    /// the outer boundary pixels, with the corrected weights of Vossepoel and
+    /// Smeulders (0.980 per axis step, 1.406 per diagonal step, −0.091 per
+    /// corner; plain 1 and √2 overestimate by up to 8 %), plus π for the half
+    /// pixel between the pixel-centre contour and the true edge (an outward
+    /// offset d lengthens a closed curve by 2πd). A digital disc of radius r
+    /// reads 2πr within about 0.3 %.
     pub perimeter_length: f64,
     /// Centre of area (x̄, ȳ) (items 4–5).
     pub centroid: (f64, f64),
@@ -93,15 +94,18 @@ pub struct Blob {
 
 impl Blob {
     /// Compactness `p²/(4πA)` (Eq. 43) from [`Blob::perimeter_length`]: 1 for a
-    /// disc, larger for anything else.
+    /// disc, larger for anything else. Digital discs read 1.000 ± 0.006; the
+    /// isoperimetric inequality says no shape is below 1, so estimator noise
+    /// under 1 is clamped to 1.
     pub fn compactness(&self) -> f64 {
-        self.perimeter_length * self.perimeter_length / (4.0 * PI * self.area as f64)
+        let c = self.perimeter_length * self.perimeter_length / (4.0 * PI * self.area as f64);
+        if c.is_nan() { c } else { c.max(1.0) }
     }
 
     /// Circularity `4πA/p²`, the inverse of [`Blob::compactness`]: 1 for a
     /// disc; §3.2 calls a blob above 0.8 a circle.
     pub fn circularity(&self) -> f64 {
-        4.0 * PI * self.area as f64 / (self.perimeter_length * self.perimeter_length)
+        1.0 / self.compactness()
     }
 
     /// Squareness `4√A / p` (§3.2: for a square √A equals a quarter of the

@@ -167,8 +167,13 @@ const DIRS: [(i64, i64); 8] = [
     (-1, 1),
 ];
 
-/// Kulpa's correction π(1 + √2)/8 ≈ 0.948 for the 8-chain length.
-const KULPA: f64 = std::f64::consts::PI * (1.0 + std::f64::consts::SQRT_2) / 8.0;
+/// Vossepoel & Smeulders' (1982) corrected chain-code weights: axis steps,
+/// diagonal steps and corners (direction changes). Unlike a single factor on
+/// `n_e + √2·n_o` (Kulpa's 0.948, ±5 % with orientation) they keep straight
+/// edges at every angle within about 1 %.
+const VS_AXIS: f64 = 0.980;
+const VS_DIAGONAL: f64 = 1.406;
+const VS_CORNER: f64 = 0.091;
 
 /// Corrected chain-code length of the outer contour of the blob whose first
 /// raster pixel is `seed` (see [`Blob::perimeter_length`]). Any nonzero pixel
@@ -203,7 +208,7 @@ fn outer_contour_length(state: &[u8], w: u32, h: u32, seed: (u32, u32)) -> f64 {
         // A lone pixel: no steps, only the half-pixel offset.
         return std::f64::consts::PI;
     };
-    let (mut axis, mut diagonal) = (0u64, 0u64);
+    let (mut axis, mut diagonal, mut corners) = (0u64, 0u64, 0u64);
     let (mut c, mut k, mut back) = (start, first_k, first_back);
     // Jacob's stopping criterion: stop on leaving the seed the way we first
     // left it. Each pixel is left in at most 8 directions, which bounds the
@@ -217,12 +222,14 @@ fn outer_contour_length(state: &[u8], w: u32, h: u32, seed: (u32, u32)) -> f64 {
         }
         c = (c.0 + DIRS[k].0, c.1 + DIRS[k].1);
         let Some((nk, nb)) = next(c, back) else { break };
+        corners += u64::from(nk != k);
         if (c == start && nk == first_k) || axis + diagonal >= limit {
             break;
         }
         (k, back) = (nk, nb);
     }
-    KULPA * (axis as f64 + std::f64::consts::SQRT_2 * diagonal as f64) + std::f64::consts::PI
+    VS_AXIS * axis as f64 + VS_DIAGONAL * diagonal as f64 - VS_CORNER * corners as f64
+        + std::f64::consts::PI
 }
 
 /// Burns only the blob containing `seed` in a 0/1 state buffer and returns

@@ -222,7 +222,7 @@ fn hexagon_l_bracket_and_ring() {
 /// Truth rotation ψ (side-normal angle) folded as the bounding box sees it.
 fn bbox_fold(psi: f64, n: u32) -> f64 {
     let n = f64::from(n);
-    let period = if n as u32 % 2 == 0 {
+    let period = if (n as u32).is_multiple_of(2) {
         2.0 * PI / n
     } else {
         PI / n

@@ -1,2 +1,240 @@
-//! Placeholder until its issue lands.
-fn main() {}
+//! Finds the target in a PNG and shows the two panels of the thesis' Fig. 4:
+//! the blob with its bounding box, centroid and inertial axis, and the
+//! boundary image whose shell carries the surface-normal orientation.
+//!
+//! ```text
+//! cargo run --release --example vision -- IMAGE.png [--dark-on-light] [--out FILE.png] [--json]
+//!                                        [--level N] [--max-area N]
+//! ```
+//!
+//! Without `--level` the threshold is Otsu's; without `--max-area` any blob of
+//! at least 100 px can be the target (the largest wins).
+
+use std::process::ExitCode;
+
+use image::{GrayImage, Rgb, RgbImage};
+use imageproc::drawing::{draw_cross_mut, draw_hollow_rect_mut, draw_line_segment_mut};
+use imageproc::rect::Rect;
+use serde::Serialize;
+use vgr_vision::{
+    BlobFilter, BoundaryImage, Polarity, ShellParams, Target, TargetConfig, ThresholdLevel,
+    boundary_image, find_target,
+};
+
+struct Args {
+    input: String,
+    out: Option<String>,
+    json: bool,
+    polarity: Polarity,
+    level: ThresholdLevel,
+    max_area: u64,
+}
+
+fn parse_args() -> Result<Args, String> {
+    let mut args = std::env::args().skip(1);
+    let mut parsed = Args {
+        input: String::new(),
+        out: None,
+        json: false,
+        polarity: Polarity::BrightOnDark,
+        level: ThresholdLevel::Otsu,
+        max_area: u64::MAX,
+    };
+    let number = |flag: &str, v: Option<String>| -> Result<u64, String> {
+        v.ok_or(format!("{flag} needs a value"))?
+            .parse()
+            .map_err(|e| format!("{flag}: {e}"))
+    };
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--dark-on-light" => parsed.polarity = Polarity::DarkOnBright,
+            "--json" => parsed.json = true,
+            "--out" => parsed.out = Some(args.next().ok_or("--out needs a file name")?),
+            "--level" => {
+                let level = number("--level", args.next())?;
+                let level = u8::try_from(level).map_err(|_| "--level must be 0..=255")?;
+                parsed.level = ThresholdLevel::Fixed(level);
+            }
+            "--max-area" => parsed.max_area = number("--max-area", args.next())?,
+            flag if flag.starts_with("--") => return Err(format!("unknown flag {flag}")),
+            file if parsed.input.is_empty() => parsed.input = file.to_string(),
+            extra => return Err(format!("unexpected argument {extra}")),
+        }
+    }
+    if parsed.input.is_empty() {
+        return Err("usage: vision IMAGE.png [--dark-on-light] [--out FILE.png] [--json] [--level N] [--max-area N]".into());
+    }
+    Ok(parsed)
+}
+
+/// The JSON report: the target (with its blob) and the derived measures.
+#[derive(Serialize)]
+struct Report<'a> {
+    target: &'a Target,
+    compactness: f64,
+    circularity: f64,
+    squareness: f64,
+    semi_axes: (f64, f64),
+    boundary_pixels: usize,
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("vision: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let args = parse_args()?;
+    let image = image::open(&args.input)
+        .map_err(|e| format!("{}: {e}", args.input))?
+        .to_luma8();
+    let config = TargetConfig {
+        polarity: args.polarity,
+        level: args.level,
+        filter: BlobFilter {
+            max_area: args.max_area,
+            ..BlobFilter::default()
+        },
+        ..TargetConfig::default()
+    };
+    let target = find_target(&image, &config)?;
+    let mask = target.mask(&image)?;
+    let shell = boundary_image(&mask, &ShellParams::default())?;
+    let blob = &target.blob;
+    let boundary_pixels = shell
+        .as_image()
+        .pixels()
+        .filter(|p| (1..=254).contains(&p[0]))
+        .count();
+
+    if args.json {
+        let report = Report {
+            target: &target,
+            compactness: blob.compactness(),
+            circularity: blob.circularity(),
+            squareness: blob.squareness(),
+            semi_axes: blob.axes(),
+            boundary_pixels,
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        let b = blob.bbox;
+        println!(
+            "{}: {}×{}, threshold {} ({:?})",
+            args.input,
+            image.width(),
+            image.height(),
+            target.level,
+            target.polarity
+        );
+        println!(
+            "  blobs {} (passing the filter {})",
+            target.blobs, target.candidates
+        );
+        println!("  area              {} px", blob.area);
+        println!(
+            "  perimeter         {} boundary px, contour length {:.1} px",
+            blob.perimeter, blob.perimeter_length
+        );
+        println!(
+            "  centroid          ({:.2}, {:.2})",
+            blob.centroid.0, blob.centroid.1
+        );
+        println!("  inertial angle    {:.2}°", blob.orientation.to_degrees());
+        println!(
+            "  bounding box      left {} right {} top {} bottom {}",
+            b.left, b.right, b.top, b.bottom
+        );
+        println!(
+            "  compactness       {:.3} (circularity {:.3}, squareness {:.3})",
+            blob.compactness(),
+            blob.circularity(),
+            blob.squareness()
+        );
+        println!("  touches border    {}", blob.touches_border);
+        println!("  boundary image    {boundary_pixels} shell pixels");
+    }
+
+    if let Some(out) = args.out {
+        let panels = figure_4(&image, &mask, &target, &shell);
+        panels.save(&out).map_err(|e| format!("{out}: {e}"))?;
+        if !args.json {
+            println!("  wrote {out}");
+        }
+    }
+    Ok(())
+}
+
+/// Left: the frame with the blob tinted, its bounding box, centroid and
+/// major axis. Right: the boundary image, the shell coloured by normal
+/// orientation (hue 0..π).
+fn figure_4(
+    image: &GrayImage,
+    mask: &GrayImage,
+    target: &Target,
+    shell: &BoundaryImage,
+) -> RgbImage {
+    let (w, h) = image.dimensions();
+    let mut out = RgbImage::new(2 * w, h);
+    for (x, y, p) in image.enumerate_pixels() {
+        let g = p[0];
+        let on = mask.get_pixel(x, y)[0] != 0;
+        out.put_pixel(
+            x,
+            y,
+            if on {
+                Rgb([g / 3, g / 2 + 100, g / 3])
+            } else {
+                Rgb([g, g, g])
+            },
+        );
+        let level = shell.as_image().get_pixel(x, y)[0];
+        let colour = match level {
+            0 => Rgb([0, 0, 0]),
+            255 => Rgb([255, 255, 255]),
+            l => hue(f32::from(l - 1) / 254.0),
+        };
+        out.put_pixel(w + x, y, colour);
+    }
+    let blob = &target.blob;
+    let b = blob.bbox;
+    let rect = Rect::at(b.left as i32, b.top as i32).of_size(b.width(), b.height());
+    draw_hollow_rect_mut(&mut out, rect, Rgb([255, 40, 40]));
+    let (cx, cy) = (blob.centroid.0 as f32, blob.centroid.1 as f32);
+    let (major, _) = blob.axes();
+    let (s, c) = (blob.orientation as f32).sin_cos();
+    let half = major as f32;
+    draw_line_segment_mut(
+        &mut out,
+        (cx - c * half, cy - s * half),
+        (cx + c * half, cy + s * half),
+        Rgb([40, 120, 255]),
+    );
+    draw_cross_mut(
+        &mut out,
+        Rgb([255, 220, 0]),
+        cx.round() as i32,
+        cy.round() as i32,
+    );
+    out
+}
+
+/// A saturated colour for `t` in [0, 1) around the hue circle.
+fn hue(t: f32) -> Rgb<u8> {
+    let h = t * 6.0;
+    let x = 1.0 - (h % 2.0 - 1.0).abs();
+    let (r, g, b) = match h as u32 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    Rgb([(r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8])
+}

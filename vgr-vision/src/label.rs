@@ -84,10 +84,9 @@ pub(crate) fn brushfire(
         return blobs;
     }
     let mut stack: Vec<(u32, u32)> = Vec::new();
-    for start in 0..state.len() {
-        if state[start] != UNBURNT {
-            continue;
-        }
+    let mut from = 0;
+    while let Some(start) = next_unburnt(state, from) {
+        from = start + 1;
         let label = blobs.len() as u32 + 1;
         let seed = ((start % wu) as u32, (start / wu) as u32);
         let mut acc = Accumulator::new(seed);
@@ -153,6 +152,30 @@ pub(crate) fn brushfire(
         blobs.push(acc.finish(label, length));
     }
     blobs
+}
+
+/// Index of the first unburnt pixel at or after `from`. Scans 16 bytes at a
+/// time: states are 0, 1 or 2, so a byte is unburnt exactly when its lowest
+/// bit is set. (A byte-wise scan was half of `find_target`'s time.)
+fn next_unburnt(state: &[u8], from: usize) -> Option<usize> {
+    const LOW_BITS: u128 = u128::from_le_bytes([1; 16]);
+    let rest = state.get(from..)?;
+    let mut chunks = rest.chunks_exact(16);
+    let mut offset = from;
+    for chunk in &mut chunks {
+        let mut bytes = [0u8; 16];
+        bytes.copy_from_slice(chunk);
+        let hits = u128::from_le_bytes(bytes) & LOW_BITS;
+        if hits != 0 {
+            return Some(offset + hits.trailing_zeros() as usize / 8);
+        }
+        offset += 16;
+    }
+    chunks
+        .remainder()
+        .iter()
+        .position(|&s| s == UNBURNT)
+        .map(|i| offset + i)
 }
 
 /// Moore-neighbour directions, clockwise on screen (y down), starting West.

@@ -6,7 +6,7 @@ use image::GrayImage;
 use crate::blob::Blob;
 use crate::error::VisionError;
 use crate::label::brushfire;
-use crate::threshold::{Polarity, otsu_from_histogram};
+use crate::threshold::{Polarity, histogram, otsu_from_histogram};
 
 /// How the threshold level is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -267,13 +267,7 @@ pub fn find_target(image: &GrayImage, config: &TargetConfig) -> Result<Target, V
     }
     let level = match config.level {
         ThresholdLevel::Fixed(t) => t,
-        ThresholdLevel::Otsu => {
-            let mut hist = [0u64; 256];
-            for &g in image.as_raw() {
-                hist[usize::from(g)] += 1;
-            }
-            otsu_from_histogram(&hist)
-        }
+        ThresholdLevel::Otsu => otsu_from_histogram(&histogram(image)),
     };
     let mut state = part_states(image, config.polarity, level);
     let blobs = brushfire(&mut state, w, h, None);

@@ -70,11 +70,32 @@ pub fn threshold_set(image: &GrayImage, allowed: &[bool; 256]) -> GrayImage {
 /// assert!((30..200).contains(&t));
 /// ```
 pub fn otsu_level(image: &GrayImage) -> u8 {
-    let mut hist = [0u64; 256];
-    for &g in image.as_raw() {
-        hist[usize::from(g)] += 1;
+    otsu_from_histogram(&histogram(image))
+}
+
+/// Gray-level histogram. Four interleaved partial histograms break the
+/// store-to-load dependency when neighbouring pixels share a level.
+pub(crate) fn histogram(image: &GrayImage) -> [u64; 256] {
+    let mut parts = [[0u32; 256]; 4];
+    let mut total = [0u64; 256];
+    // u32 counters per block of ≤ 2³² pixels each cannot overflow.
+    for block in image.as_raw().chunks(1 << 30) {
+        let mut quads = block.chunks_exact(4);
+        for q in &mut quads {
+            parts[0][usize::from(q[0])] += 1;
+            parts[1][usize::from(q[1])] += 1;
+            parts[2][usize::from(q[2])] += 1;
+            parts[3][usize::from(q[3])] += 1;
+        }
+        for &g in quads.remainder() {
+            parts[0][usize::from(g)] += 1;
+        }
+        for (g, t) in total.iter_mut().enumerate() {
+            *t += parts.iter().map(|p| u64::from(p[g])).sum::<u64>();
+        }
+        parts = [[0u32; 256]; 4];
     }
-    otsu_from_histogram(&hist)
+    total
 }
 
 pub(crate) fn otsu_from_histogram(hist: &[u64; 256]) -> u8 {

@@ -26,10 +26,10 @@ pub(crate) fn nonzero_bbox(image: &GrayImage) -> Option<(u32, u32, u32, u32)> {
     }
     let mut bbox: Option<(u32, u32, u32, u32)> = None;
     for (y, row) in image.as_raw().chunks_exact(width).enumerate() {
-        let Some(first) = row.iter().position(|&p| p != 0) else {
+        let Some(first) = first_nonzero(row) else {
             continue;
         };
-        let last = row.iter().rposition(|&p| p != 0).unwrap_or(first);
+        let last = last_nonzero(row).unwrap_or(first);
         let (first, last, y) = (first as u32, last as u32, y as u32);
         bbox = Some(match bbox {
             None => (first, y, last, y),
@@ -37,6 +37,44 @@ pub(crate) fn nonzero_bbox(image: &GrayImage) -> Option<(u32, u32, u32, u32)> {
         });
     }
     bbox
+}
+
+/// 16 bytes as one word, so empty stretches are skipped 16 pixels at a time
+/// (a byte-wise scan was most of `fill_holes`' time on a 640×480 frame).
+fn word(chunk: &[u8]) -> u128 {
+    let mut bytes = [0u8; 16];
+    bytes.copy_from_slice(chunk);
+    u128::from_le_bytes(bytes)
+}
+
+fn first_nonzero(row: &[u8]) -> Option<usize> {
+    let mut chunks = row.chunks_exact(16);
+    let mut offset = 0;
+    for chunk in &mut chunks {
+        let w = word(chunk);
+        if w != 0 {
+            return Some(offset + w.trailing_zeros() as usize / 8);
+        }
+        offset += 16;
+    }
+    chunks
+        .remainder()
+        .iter()
+        .position(|&p| p != 0)
+        .map(|i| offset + i)
+}
+
+fn last_nonzero(row: &[u8]) -> Option<usize> {
+    let mut chunks = row.rchunks_exact(16);
+    let mut end = row.len();
+    for chunk in &mut chunks {
+        let w = word(chunk);
+        if w != 0 {
+            return Some(end - 1 - w.leading_zeros() as usize / 8);
+        }
+        end -= 16;
+    }
+    chunks.remainder().iter().rposition(|&p| p != 0)
 }
 
 impl Window {

@@ -45,6 +45,32 @@ fn bench(c: &mut Criterion) {
         target.blob.area, target.blobs, target.level
     );
 
+    // On a shared machine criterion's wall-clock means include time the
+    // process spent descheduled. A single call here is far shorter than a
+    // scheduler slice, so the fastest of many calls is close to the cost on an
+    // idle core: print it beside criterion's figures.
+    let fixed = TargetConfig {
+        level: ThresholdLevel::Fixed(target.level),
+        ..config
+    };
+    fastest_of("find_target (Otsu)", || {
+        drop(black_box(find_target(&img, &config)))
+    });
+    fastest_of("find_target (fixed level)", || {
+        drop(black_box(find_target(&img, &fixed)))
+    });
+    fastest_of("boundary_image (target mask)", || {
+        drop(black_box(boundary_image(&mask, &params)))
+    });
+    fastest_of("label_blobs", || drop(black_box(label_blobs(&binary))));
+    fastest_of("imageproc connected_components", || {
+        drop(black_box(connected_components(
+            &binary,
+            Connectivity::Eight,
+            Luma([0u8]),
+        )))
+    });
+
     let mut g = c.benchmark_group("vision_frame_640x480");
     g.bench_function("find_target (Otsu)", |bench| {
         bench.iter(|| find_target(black_box(&img), &config))
@@ -78,6 +104,22 @@ fn bench(c: &mut Criterion) {
         bench.iter(|| connected_components(black_box(&binary), Connectivity::Eight, Luma([0u8])))
     });
     g.finish();
+}
+
+/// Prints the fastest and the median of 400 single timed calls.
+fn fastest_of(name: &str, mut f: impl FnMut()) {
+    let mut times: Vec<std::time::Duration> = (0..400)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            f();
+            start.elapsed()
+        })
+        .collect();
+    times.sort_unstable();
+    eprintln!(
+        "{name:<34} fastest {:>9.1?}  median {:>9.1?} (400 single calls)",
+        times[0], times[200]
+    );
 }
 
 criterion_group!(benches, bench);

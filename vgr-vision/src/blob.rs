@@ -138,18 +138,18 @@ impl Blob {
 }
 
 /// Accumulates a blob's features while the brushfire visits its pixels.
-/// Sums are relative to the seed so they stay exact in `i64` for any image
-/// up to 2³¹ pixels a side.
+/// Sums are relative to the seed and kept in `i128`, so they are exact for
+/// any image that fits in memory.
 #[derive(Debug, Clone)]
 pub(crate) struct Accumulator {
     seed: (u32, u32),
     area: u64,
     perimeter: u64,
-    sx: i64,
-    sy: i64,
-    sxx: i64,
-    syy: i64,
-    sxy: i64,
+    sx: i128,
+    sy: i128,
+    sxx: i128,
+    syy: i128,
+    sxy: i128,
     bbox: BoundingBox,
     touches_border: bool,
 }
@@ -175,19 +175,28 @@ impl Accumulator {
         }
     }
 
-    #[inline]
-    pub fn add(&mut self, x: u32, y: u32, on_boundary: bool, on_border: bool) {
-        let dx = i64::from(x) - i64::from(self.seed.0);
-        let dy = i64::from(y) - i64::from(self.seed.1);
-        self.area += 1;
-        self.perimeter += u64::from(on_boundary);
-        self.sx += dx;
-        self.sy += dy;
-        self.sxx += dx * dx;
-        self.syy += dy * dy;
-        self.sxy += dx * dy;
-        self.bbox.left = self.bbox.left.min(x);
-        self.bbox.right = self.bbox.right.max(x);
+    /// Adds the run of pixels `xl..=xr` in row `y`, `boundary` of which are
+    /// boundary pixels. Power sums of the run in closed form.
+    pub fn add_run(&mut self, y: u32, xl: u32, xr: u32, boundary: u64, on_border: bool) {
+        // Σ_{i=a}^{b} i² = P(b) − P(a − 1) with P(k) = k(k + 1)(2k + 1)/6, an
+        // identity for every integer k, negative included.
+        fn p2(k: i128) -> i128 {
+            k * (k + 1) * (2 * k + 1) / 6
+        }
+        let a = i128::from(xl) - i128::from(self.seed.0);
+        let b = i128::from(xr) - i128::from(self.seed.0);
+        let dy = i128::from(y) - i128::from(self.seed.1);
+        let n = b - a + 1;
+        let sum_x = (a + b) * n / 2;
+        self.area += n as u64;
+        self.perimeter += boundary;
+        self.sx += sum_x;
+        self.sy += n * dy;
+        self.sxx += p2(b) - p2(a - 1);
+        self.syy += n * dy * dy;
+        self.sxy += sum_x * dy;
+        self.bbox.left = self.bbox.left.min(xl);
+        self.bbox.right = self.bbox.right.max(xr);
         self.bbox.bottom = self.bbox.bottom.max(y);
         self.touches_border |= on_border;
     }

@@ -72,6 +72,12 @@ const BURNT: u8 = 2;
 
 /// The brushfire over a state buffer (0 background, 1 foreground) of a
 /// `w × h` image; foreground ends up 2. Writes labels when given a buffer.
+///
+/// The fire spreads by runs: a popped seed burns the whole horizontal run of
+/// unburnt pixels through it, the run's features are added in closed form,
+/// and every unburnt stretch touching the run (diagonals included) in the rows
+/// above and below pushes one new seed. Same regions and features as burning
+/// pixel by pixel, several times faster.
 pub(crate) fn brushfire(
     state: &mut [u8],
     w: u32,
@@ -83,75 +89,90 @@ pub(crate) fn brushfire(
     if wu == 0 || hu == 0 || state.len() != wu * hu {
         return blobs;
     }
-    let mut stack: Vec<(u32, u32)> = Vec::new();
+    let mut stack: Vec<(usize, usize)> = Vec::new();
     let mut from = 0;
     while let Some(start) = next_unburnt(state, from) {
         from = start + 1;
         let label = blobs.len() as u32 + 1;
-        let seed = ((start % wu) as u32, (start / wu) as u32);
-        let mut acc = Accumulator::new(seed);
-        state[start] = BURNT;
+        let seed = (start % wu, start / wu);
+        let mut acc = Accumulator::new((seed.0 as u32, seed.1 as u32));
         stack.push(seed);
         while let Some((x, y)) = stack.pop() {
-            let i = y as usize * wu + x as usize;
-            if let Some(labels) = labels.as_deref_mut() {
-                labels[i] = label;
+            let row = y * wu;
+            if state[row + x] != UNBURNT {
+                continue;
             }
-            let interior = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
-            if interior {
-                let on_boundary = state[i - 1] == BACKGROUND
-                    || state[i + 1] == BACKGROUND
-                    || state[i - wu] == BACKGROUND
-                    || state[i + wu] == BACKGROUND;
-                acc.add(x, y, on_boundary, false);
-                // Unrolled 8-neighbourhood: no bounds arithmetic on the hot path.
-                for (j, nx, ny) in [
-                    (i - wu - 1, x - 1, y - 1),
-                    (i - wu, x, y - 1),
-                    (i - wu + 1, x + 1, y - 1),
-                    (i - 1, x - 1, y),
-                    (i + 1, x + 1, y),
-                    (i + wu - 1, x - 1, y + 1),
-                    (i + wu, x, y + 1),
-                    (i + wu + 1, x + 1, y + 1),
-                ] {
-                    if state[j] == UNBURNT {
-                        state[j] = BURNT;
-                        stack.push((nx, ny));
-                    }
+            let (mut xl, mut xr) = (x, x);
+            while xl > 0 && state[row + xl - 1] == UNBURNT {
+                xl -= 1;
+            }
+            while xr + 1 < wu && state[row + xr + 1] == UNBURNT {
+                xr += 1;
+            }
+            state[row + xl..=row + xr].fill(BURNT);
+            if let Some(labels) = labels.as_deref_mut() {
+                labels[row + xl..=row + xr].fill(label);
+            }
+            let boundary = run_boundary_count(state, wu, hu, y, xl, xr);
+            let on_border = xl == 0 || xr + 1 == wu || y == 0 || y + 1 == hu;
+            acc.add_run(y as u32, xl as u32, xr as u32, boundary, on_border);
+            // Seeds in the neighbouring rows, one per unburnt stretch within
+            // [xl − 1, xr + 1] (8-connectivity).
+            let (lo, hi) = (xl.saturating_sub(1), (xr + 1).min(wu - 1));
+            for ny in [y.wrapping_sub(1), y + 1] {
+                if ny >= hu {
+                    continue;
                 }
-            } else {
-                // On the image border: off-image pixels are background.
-                let fg = |state: &[u8], dx: i64, dy: i64| {
-                    let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
-                    nx >= 0
-                        && ny >= 0
-                        && nx < i64::from(w)
-                        && ny < i64::from(h)
-                        && state[ny as usize * wu + nx as usize] != BACKGROUND
-                };
-                let on_boundary =
-                    !(fg(state, -1, 0) && fg(state, 1, 0) && fg(state, 0, -1) && fg(state, 0, 1));
-                acc.add(x, y, on_boundary, true);
-                for dy in -1i64..=1 {
-                    for dx in -1i64..=1 {
-                        let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
-                        if nx < 0 || ny < 0 || nx >= i64::from(w) || ny >= i64::from(h) {
-                            continue;
+                let nrow = ny * wu;
+                let mut nx = lo;
+                while nx <= hi {
+                    if state[nrow + nx] == UNBURNT {
+                        stack.push((nx, ny));
+                        while nx <= hi && state[nrow + nx] == UNBURNT {
+                            nx += 1;
                         }
-                        let j = ny as usize * wu + nx as usize;
-                        if state[j] == UNBURNT {
-                            state[j] = BURNT;
-                            stack.push((nx as u32, ny as u32));
-                        }
+                    } else {
+                        nx += 1;
                     }
                 }
             }
         }
-        let length = outer_contour_length(state, w, h, seed);
+        let length = outer_contour_length(state, w, h, (seed.0 as u32, seed.1 as u32));
         blobs.push(acc.finish(label, length));
     }
     blobs
+}
+
+/// Boundary pixels (a 4-neighbour in the background or off the image) in the
+/// burnt run `[xl, xr]` of row `y`. States only go 1 → 2, so "background" is
+/// simply state 0 at any time during the fire.
+fn run_boundary_count(state: &[u8], w: usize, h: usize, y: usize, xl: usize, xr: usize) -> u64 {
+    let row = y * w;
+    let edge_row = y == 0 || y + 1 == h;
+    let left_open = xl == 0 || state[row + xl - 1] == BACKGROUND;
+    let right_open = xr + 1 == w || state[row + xr + 1] == BACKGROUND;
+    let vertical_open =
+        |x: usize| edge_row || state[row - w + x] == BACKGROUND || state[row + w + x] == BACKGROUND;
+    let mut count = if edge_row {
+        (xr - xl + 1) as u64
+    } else {
+        let above = &state[row - w + xl..=row - w + xr];
+        let below = &state[row + w + xl..=row + w + xr];
+        above
+            .iter()
+            .zip(below)
+            .filter(|&(&a, &b)| a == BACKGROUND || b == BACKGROUND)
+            .count() as u64
+    };
+    // The run's ends may be boundary through their horizontal neighbours.
+    let end_open = |x: usize| (x == xl && left_open) || (x == xr && right_open);
+    if end_open(xl) && !vertical_open(xl) {
+        count += 1;
+    }
+    if xr != xl && end_open(xr) && !vertical_open(xr) {
+        count += 1;
+    }
+    count
 }
 
 /// Index of the first unburnt pixel at or after `from`. Scans 16 bytes at a
@@ -256,7 +277,7 @@ fn outer_contour_length(state: &[u8], w: u32, h: u32, seed: (u32, u32)) -> f64 {
 }
 
 /// Burns only the blob containing `seed` in a 0/1 state buffer and returns
-/// per-pixel membership.
+/// per-pixel membership (pixel by pixel: used once per target, not per frame).
 pub(crate) fn burn_one(state: &mut [u8], w: u32, h: u32, seed: (u32, u32)) -> Vec<bool> {
     let (wu, hu) = (w as usize, h as usize);
     let mut member = vec![false; state.len()];

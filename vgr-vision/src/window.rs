@@ -165,34 +165,34 @@ pub(crate) fn fill_local_holes(mask: &mut [u8], width: usize, height: usize) {
     if width == 0 || height == 0 {
         return;
     }
-    let mut stack: Vec<usize> = Vec::new();
-    let seed = |i: usize, mask: &mut [u8], stack: &mut Vec<usize>| {
+    let mut stack: Vec<(usize, usize)> = Vec::new();
+    let seed = |x: usize, y: usize, mask: &mut [u8], stack: &mut Vec<(usize, usize)>| {
+        let i = y * width + x;
         if mask[i] == 0 {
             mask[i] = OUTSIDE;
-            stack.push(i);
+            stack.push((x, y));
         }
     };
     for x in 0..width {
-        seed(x, mask, &mut stack);
-        seed((height - 1) * width + x, mask, &mut stack);
+        seed(x, 0, mask, &mut stack);
+        seed(x, height - 1, mask, &mut stack);
     }
     for y in 0..height {
-        seed(y * width, mask, &mut stack);
-        seed(y * width + width - 1, mask, &mut stack);
+        seed(0, y, mask, &mut stack);
+        seed(width - 1, y, mask, &mut stack);
     }
-    while let Some(i) = stack.pop() {
-        let (x, y) = (i % width, i / width);
+    while let Some((x, y)) = stack.pop() {
         if x > 0 {
-            seed(i - 1, mask, &mut stack);
+            seed(x - 1, y, mask, &mut stack);
         }
         if x + 1 < width {
-            seed(i + 1, mask, &mut stack);
+            seed(x + 1, y, mask, &mut stack);
         }
         if y > 0 {
-            seed(i - width, mask, &mut stack);
+            seed(x, y - 1, mask, &mut stack);
         }
         if y + 1 < height {
-            seed(i + width, mask, &mut stack);
+            seed(x, y + 1, mask, &mut stack);
         }
     }
     for p in mask.iter_mut() {

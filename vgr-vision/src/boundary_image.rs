@@ -31,8 +31,9 @@ pub fn decode_orientation(level: u8) -> Option<f32> {
 
 /// A part's silhouette with its boundary coded by normal orientation.
 ///
-/// Built by [`crate::boundary_image`](crate) from a mask; the planner in
-/// `vgr-grasp` reads it.
+/// Built by [`boundary_image`](crate::boundary_image()) from a mask; the
+/// planner in `vgr-grasp` reads it. Orientations are in pixel coordinates
+/// (x right, y down): the normal at a boundary pixel is ±(cos θ, sin θ).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoundaryImage {
     image: GrayImage,

@@ -96,51 +96,68 @@ pub(crate) fn brushfire(
         let label = blobs.len() as u32 + 1;
         let seed = (start % wu, start / wu);
         let mut acc = Accumulator::new((seed.0 as u32, seed.1 as u32));
-        stack.push(seed);
-        while let Some((x, y)) = stack.pop() {
-            let row = y * wu;
-            if state[row + x] != UNBURNT {
-                continue;
-            }
-            let (mut xl, mut xr) = (x, x);
-            while xl > 0 && state[row + xl - 1] == UNBURNT {
-                xl -= 1;
-            }
-            while xr + 1 < wu && state[row + xr + 1] == UNBURNT {
-                xr += 1;
-            }
-            state[row + xl..=row + xr].fill(BURNT);
+        burn_runs(state, wu, hu, seed, &mut stack, |state, y, xl, xr| {
             if let Some(labels) = labels.as_deref_mut() {
-                labels[row + xl..=row + xr].fill(label);
+                labels[y * wu + xl..=y * wu + xr].fill(label);
             }
             let boundary = run_boundary_count(state, wu, hu, y, xl, xr);
             let on_border = xl == 0 || xr + 1 == wu || y == 0 || y + 1 == hu;
             acc.add_run(y as u32, xl as u32, xr as u32, boundary, on_border);
-            // Seeds in the neighbouring rows, one per unburnt stretch within
-            // [xl − 1, xr + 1] (8-connectivity).
-            let (lo, hi) = (xl.saturating_sub(1), (xr + 1).min(wu - 1));
-            for ny in [y.wrapping_sub(1), y + 1] {
-                if ny >= hu {
-                    continue;
-                }
-                let nrow = ny * wu;
-                let mut nx = lo;
-                while nx <= hi {
-                    if state[nrow + nx] == UNBURNT {
-                        stack.push((nx, ny));
-                        while nx <= hi && state[nrow + nx] == UNBURNT {
-                            nx += 1;
-                        }
-                    } else {
-                        nx += 1;
-                    }
-                }
-            }
-        }
+        });
         let length = outer_contour_length(state, w, h, (seed.0 as u32, seed.1 as u32));
         blobs.push(acc.finish(label, length));
     }
     blobs
+}
+
+/// Burns the 8-connected blob of unburnt pixels containing `seed` run by run,
+/// calling `on_run(state, y, xl, xr)` after each run `xl..=xr` of row `y` is
+/// burnt. `stack` is scratch space (left empty).
+fn burn_runs(
+    state: &mut [u8],
+    w: usize,
+    h: usize,
+    seed: (usize, usize),
+    stack: &mut Vec<(usize, usize)>,
+    mut on_run: impl FnMut(&[u8], usize, usize, usize),
+) {
+    stack.clear();
+    stack.push(seed);
+    while let Some((x, y)) = stack.pop() {
+        let row = y * w;
+        if state[row + x] != UNBURNT {
+            continue;
+        }
+        let (mut xl, mut xr) = (x, x);
+        while xl > 0 && state[row + xl - 1] == UNBURNT {
+            xl -= 1;
+        }
+        while xr + 1 < w && state[row + xr + 1] == UNBURNT {
+            xr += 1;
+        }
+        state[row + xl..=row + xr].fill(BURNT);
+        on_run(state, y, xl, xr);
+        // Seeds in the neighbouring rows, one per unburnt stretch within
+        // [xl − 1, xr + 1] (8-connectivity).
+        let (lo, hi) = (xl.saturating_sub(1), (xr + 1).min(w - 1));
+        for ny in [y.wrapping_sub(1), y + 1] {
+            if ny >= h {
+                continue;
+            }
+            let nrow = ny * w;
+            let mut nx = lo;
+            while nx <= hi {
+                if state[nrow + nx] == UNBURNT {
+                    stack.push((nx, ny));
+                    while nx <= hi && state[nrow + nx] == UNBURNT {
+                        nx += 1;
+                    }
+                } else {
+                    nx += 1;
+                }
+            }
+        }
+    }
 }
 
 /// Boundary pixels (a 4-neighbour in the background or off the image) in the
@@ -277,34 +294,17 @@ fn outer_contour_length(state: &[u8], w: u32, h: u32, seed: (u32, u32)) -> f64 {
 }
 
 /// Burns only the blob containing `seed` in a 0/1 state buffer and returns
-/// per-pixel membership (pixel by pixel: used once per target, not per frame).
-pub(crate) fn burn_one(state: &mut [u8], w: u32, h: u32, seed: (u32, u32)) -> Vec<bool> {
+/// its mask (255 on the blob, 0 elsewhere) as raw `w × h` bytes.
+pub(crate) fn burn_one(state: &mut [u8], w: u32, h: u32, seed: (u32, u32)) -> Vec<u8> {
     let (wu, hu) = (w as usize, h as usize);
-    let mut member = vec![false; state.len()];
+    let mut mask = vec![0u8; state.len()];
     if seed.0 >= w || seed.1 >= h || state.len() != wu * hu {
-        return member;
+        return mask;
     }
-    let start = seed.1 as usize * wu + seed.0 as usize;
-    if state[start] != UNBURNT {
-        return member;
-    }
-    state[start] = BURNT;
-    let mut stack = vec![seed];
-    while let Some((x, y)) = stack.pop() {
-        member[y as usize * wu + x as usize] = true;
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
-                if nx < 0 || ny < 0 || nx >= i64::from(w) || ny >= i64::from(h) {
-                    continue;
-                }
-                let j = ny as usize * wu + nx as usize;
-                if state[j] == UNBURNT {
-                    state[j] = BURNT;
-                    stack.push((nx as u32, ny as u32));
-                }
-            }
-        }
-    }
-    member
+    let mut stack = Vec::new();
+    let seed = (seed.0 as usize, seed.1 as usize);
+    burn_runs(state, wu, hu, seed, &mut stack, |_, y, xl, xr| {
+        mask[y * wu + xl..=y * wu + xr].fill(255);
+    });
+    mask
 }

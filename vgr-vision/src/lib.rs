@@ -8,6 +8,24 @@
 //! +x toward +y.
 //!
 //! Pure: no files, clocks, threads or printing.
+//!
+//! From a frame to the planner's input:
+//!
+//! ```
+//! use image::{GrayImage, Luma};
+//! use vgr_vision::{ShellParams, TargetConfig, boundary_image, find_target};
+//!
+//! // A bright 60×30 bar on a dark table.
+//! let frame = GrayImage::from_fn(320, 240, |x, y| {
+//!     Luma([if (100..160).contains(&x) && (90..120).contains(&y) { 200 } else { 20 }])
+//! });
+//! let target = find_target(&frame, &TargetConfig::default())?;
+//! assert_eq!(target.blob.area, 60 * 30);
+//! assert_eq!(target.blob.centroid, (129.5, 104.5));
+//! let shell = boundary_image(&target.mask(&frame)?, &ShellParams::default())?;
+//! assert!(shell.is_interior(130, 105) && shell.is_boundary(100, 105));
+//! # Ok::<(), vgr_vision::VisionError>(())
+//! ```
 
 mod blob;
 mod boundary_image;

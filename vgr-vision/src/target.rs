@@ -208,11 +208,7 @@ impl Target {
             });
         }
         let mut state = part_states(image, self.polarity, self.level);
-        let labels = crate::label::burn_one(&mut state, w, h, (sx, sy));
-        let raw = labels
-            .into_iter()
-            .map(|on| if on { 255 } else { 0 })
-            .collect();
+        let raw = crate::label::burn_one(&mut state, w, h, (sx, sy));
         GrayImage::from_raw(w, h, raw).ok_or(VisionError::EmptyImage {
             width: w,
             height: h,

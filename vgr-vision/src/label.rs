@@ -96,7 +96,7 @@ pub(crate) fn brushfire(
         let label = blobs.len() as u32 + 1;
         let seed = (start % wu, start / wu);
         let mut acc = Accumulator::new((seed.0 as u32, seed.1 as u32));
-        burn_runs(state, wu, hu, seed, &mut stack, |state, y, xl, xr| {
+        burn_runs(state, wu, hu, seed, true, &mut stack, |state, y, xl, xr| {
             if let Some(labels) = labels.as_deref_mut() {
                 labels[y * wu + xl..=y * wu + xr].fill(label);
             }
@@ -110,14 +110,16 @@ pub(crate) fn brushfire(
     blobs
 }
 
-/// Burns the 8-connected blob of unburnt pixels containing `seed` run by run,
-/// calling `on_run(state, y, xl, xr)` after each run `xl..=xr` of row `y` is
-/// burnt. `stack` is scratch space (left empty).
-fn burn_runs(
+/// Burns the 8-connected (or, without `diagonal`, 4-connected) region of
+/// unburnt (1) pixels containing `seed` run by run, calling
+/// `on_run(state, y, xl, xr)` after each run `xl..=xr` of row `y` is burnt (2).
+/// `stack` is scratch space (left empty).
+pub(crate) fn burn_runs(
     state: &mut [u8],
     w: usize,
     h: usize,
     seed: (usize, usize),
+    diagonal: bool,
     stack: &mut Vec<(usize, usize)>,
     mut on_run: impl FnMut(&[u8], usize, usize, usize),
 ) {
@@ -138,8 +140,12 @@ fn burn_runs(
         state[row + xl..=row + xr].fill(BURNT);
         on_run(state, y, xl, xr);
         // Seeds in the neighbouring rows, one per unburnt stretch within
-        // [xl − 1, xr + 1] (8-connectivity).
-        let (lo, hi) = (xl.saturating_sub(1), (xr + 1).min(w - 1));
+        // [xl − 1, xr + 1] (8-connectivity) or [xl, xr] (4-connectivity).
+        let (lo, hi) = if diagonal {
+            (xl.saturating_sub(1), (xr + 1).min(w - 1))
+        } else {
+            (xl, xr)
+        };
         for ny in [y.wrapping_sub(1), y + 1] {
             if ny >= h {
                 continue;
@@ -303,7 +309,7 @@ pub(crate) fn burn_one(state: &mut [u8], w: u32, h: u32, seed: (u32, u32)) -> Ve
     }
     let mut stack = Vec::new();
     let seed = (seed.0 as usize, seed.1 as usize);
-    burn_runs(state, wu, hu, seed, &mut stack, |_, y, xl, xr| {
+    burn_runs(state, wu, hu, seed, true, &mut stack, |_, y, xl, xr| {
         mask[y * wu + xl..=y * wu + xr].fill(255);
     });
     mask

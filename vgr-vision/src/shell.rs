@@ -170,53 +170,62 @@ pub fn boundary_image(
     let field = smoothed(&local, w, h, iterations);
 
     // Pass 1: classify, and keep the Sobel gradient of every boundary pixel.
+    // Boundary pixels come out in raster order; `row_start[y]` indexes the
+    // first one in row y.
     let mut encoded = vec![0u8; local.len()];
-    let mut gradient = vec![[0f32; 2]; local.len()];
-    let mut boundary: Vec<usize> = Vec::new();
+    let mut boundary: Vec<(usize, usize)> = Vec::new();
+    let mut gradient: Vec<[f32; 2]> = Vec::new();
+    let mut row_start = Vec::with_capacity(h + 1);
+    row_start.push(0); // row 0: the frame, never part
+    // A part pixel is interior when its whole 3×3 neighbourhood is part: a
+    // vertical AND of three rows, then a horizontal AND of three columns.
+    // Written as plain slice loops so they vectorise.
+    let mut vertical = vec![0u8; w];
     for y in 1..h - 1 {
+        row_start.push(boundary.len());
+        let (above, rest) = local[(y - 1) * w..].split_at(w);
+        let (centre, below) = rest.split_at(w);
+        for (((v, &a), &c), &b) in vertical.iter_mut().zip(above).zip(centre).zip(&below[..w]) {
+            *v = a & c & b;
+        }
+        let out_row = &mut encoded[y * w..][..w];
         for x in 1..w - 1 {
-            let i = y * w + x;
-            if local[i] == 0 {
-                continue;
-            }
-            let on_boundary = [
-                i - w - 1,
-                i - w,
-                i - w + 1,
-                i - 1,
-                i + 1,
-                i + w - 1,
-                i + w,
-                i + w + 1,
-            ]
-            .iter()
-            .any(|&j| local[j] == 0);
-            if on_boundary {
-                gradient[i] = sobel(&field, w, i);
-                boundary.push(i);
-            } else {
-                encoded[i] = INTERIOR;
+            let interior = vertical[x - 1] & vertical[x] & vertical[x + 1];
+            out_row[x] = interior * INTERIOR;
+        }
+        for x in 1..w - 1 {
+            if centre[x] != 0 && out_row[x] == 0 {
+                let i = y * w + x;
+                gradient.push(sobel(&field, w, i));
+                boundary.push((x, y));
             }
         }
     }
-    // Pass 2: average the gradients of nearby boundary pixels that face the
-    // same way (positive dot product, so the far side of a thin part does not
-    // cancel the sum). Along a shallow digital line this spans the staircase
-    // steps that a 3×3 stencil on a lightly smoothed mask cannot see past.
-    let r = params.normal_radius as isize;
-    let offsets: Vec<isize> = (-r..=r)
-        .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
-        .filter(|&(dx, dy)| dx * dx + dy * dy <= r * r)
-        .map(|(dx, dy)| dy * w as isize + dx)
-        .collect();
-    for &i in &boundary {
-        let [cx, cy] = gradient[i];
+    row_start.extend([boundary.len(); 2]); // row h − 1 (frame) and the end
+    // Pass 2: average the gradients of the boundary pixels within
+    // `normal_radius` that face the same way (positive dot product, so the far
+    // side of a thin part does not cancel the sum). Along a shallow digital
+    // line this spans the staircase steps that a 3×3 stencil on a lightly
+    // smoothed mask cannot see past. Neighbours are found row by row in the
+    // raster-ordered list, which stays small and cache-resident.
+    let r = params.normal_radius as usize;
+    let half_widths: Vec<usize> = (0..=r).map(|dy| (r * r - dy * dy).isqrt()).collect();
+    for (k, &(x, y)) in boundary.iter().enumerate() {
+        let [cx, cy] = gradient[k];
         let (mut sx, mut sy) = (0f32, 0f32);
-        for &o in &offsets {
-            let [gx, gy] = gradient[(i as isize + o) as usize];
-            if gx * cx + gy * cy > 0.0 {
-                sx += gx;
-                sy += gy;
+        for ny in y.saturating_sub(r)..=(y + r).min(h - 1) {
+            let hw = half_widths[ny.abs_diff(y)];
+            let row = &boundary[row_start[ny]..row_start[ny + 1]];
+            let first = row.partition_point(|&(bx, _)| bx + hw < x);
+            for (j, &(bx, _)) in row.iter().enumerate().skip(first) {
+                if bx > x + hw {
+                    break;
+                }
+                let [gx, gy] = gradient[row_start[ny] + j];
+                if gx * cx + gy * cy > 0.0 {
+                    sx += gx;
+                    sy += gy;
+                }
             }
         }
         let theta = if sx == 0.0 && sy == 0.0 {
@@ -224,7 +233,7 @@ pub fn boundary_image(
         } else {
             sy.atan2(sx)
         };
-        encoded[i] = encode_orientation(theta);
+        encoded[y * w + x] = encode_orientation(theta);
     }
     window.store(&encoded, &mut out);
     Ok(BoundaryImage::from_encoded(out))

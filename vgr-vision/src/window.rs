@@ -8,6 +8,8 @@
 
 use image::GrayImage;
 
+use crate::label::burn_runs;
+
 /// A window in image coordinates; `x0`/`y0` may be negative.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Window {
@@ -161,41 +163,33 @@ impl Window {
 /// the dual pairing for which a ring of diagonal steps encloses its inside.
 /// The window frame must be all background (margin ≥ 1).
 pub(crate) fn fill_local_holes(mask: &mut [u8], width: usize, height: usize) {
-    const OUTSIDE: u8 = 2;
-    if width == 0 || height == 0 {
+    if width == 0 || height == 0 || mask.len() != width * height {
         return;
     }
-    let mut stack: Vec<(usize, usize)> = Vec::new();
-    let seed = |x: usize, y: usize, mask: &mut [u8], stack: &mut Vec<(usize, usize)>| {
-        let i = y * width + x;
-        if mask[i] == 0 {
-            mask[i] = OUTSIDE;
-            stack.push((x, y));
-        }
-    };
-    for x in 0..width {
-        seed(x, 0, mask, &mut stack);
-        seed(x, height - 1, mask, &mut stack);
+    // Background becomes the "unburnt" state (1) and part 0, then the
+    // 4-connected fire from the frame burns (2) every background pixel it
+    // reaches; what it does not reach is part or hole.
+    for p in mask.iter_mut() {
+        *p = u8::from(*p == 0);
     }
-    for y in 0..height {
-        seed(0, y, mask, &mut stack);
-        seed(width - 1, y, mask, &mut stack);
-    }
-    while let Some((x, y)) = stack.pop() {
-        if x > 0 {
-            seed(x - 1, y, mask, &mut stack);
-        }
-        if x + 1 < width {
-            seed(x + 1, y, mask, &mut stack);
-        }
-        if y > 0 {
-            seed(x, y - 1, mask, &mut stack);
-        }
-        if y + 1 < height {
-            seed(x, y + 1, mask, &mut stack);
+    let mut stack = Vec::new();
+    let frame = (0..width)
+        .flat_map(|x| [(x, 0), (x, height - 1)])
+        .chain((0..height).flat_map(|y| [(0, y), (width - 1, y)]));
+    for (x, y) in frame {
+        if mask[y * width + x] == 1 {
+            burn_runs(
+                mask,
+                width,
+                height,
+                (x, y),
+                false,
+                &mut stack,
+                |_, _, _, _| {},
+            );
         }
     }
     for p in mask.iter_mut() {
-        *p = u8::from(*p != OUTSIDE);
+        *p = u8::from(*p != 2);
     }
 }

@@ -73,27 +73,26 @@ pub fn otsu_level(image: &GrayImage) -> u8 {
     otsu_from_histogram(&histogram(image))
 }
 
-/// Gray-level histogram. Four interleaved partial histograms break the
-/// store-to-load dependency when neighbouring pixels share a level.
+/// Gray-level histogram. Eight interleaved partial histograms break the
+/// store-to-load dependency when neighbouring pixels share a level (a frame
+/// is mostly one background level).
 pub(crate) fn histogram(image: &GrayImage) -> [u64; 256] {
-    let mut parts = [[0u32; 256]; 4];
     let mut total = [0u64; 256];
-    // u32 counters per block of ≤ 2³² pixels each cannot overflow.
-    for block in image.as_raw().chunks(1 << 30) {
-        let mut quads = block.chunks_exact(4);
-        for q in &mut quads {
-            parts[0][usize::from(q[0])] += 1;
-            parts[1][usize::from(q[1])] += 1;
-            parts[2][usize::from(q[2])] += 1;
-            parts[3][usize::from(q[3])] += 1;
+    // u32 partial counters: a block of at most 2³² − 1 pixels cannot overflow.
+    for block in image.as_raw().chunks(u32::MAX as usize) {
+        let mut parts = [[0u32; 256]; 8];
+        let mut octets = block.chunks_exact(8);
+        for o in &mut octets {
+            for (part, &g) in parts.iter_mut().zip(o) {
+                part[usize::from(g)] += 1;
+            }
         }
-        for &g in quads.remainder() {
+        for &g in octets.remainder() {
             parts[0][usize::from(g)] += 1;
         }
         for (g, t) in total.iter_mut().enumerate() {
             *t += parts.iter().map(|p| u64::from(p[g])).sum::<u64>();
         }
-        parts = [[0u32; 256]; 4];
     }
     total
 }

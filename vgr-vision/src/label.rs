@@ -39,11 +39,13 @@ impl Labelling {
 /// Labels the 8-connected regions of nonzero pixels (§3.1) and measures each
 /// one while it burns.
 ///
-/// The brushfire keeps its pending pixels on an explicit stack (no
+/// The brushfire keeps its pending seeds on an explicit stack (no
 /// recursion), so an all-white 4096×4096 image is one blob, not a stack
-/// overflow. Area, boundary count, moments and bounding box are accumulated as
-/// the fire visits each pixel; the chain-code perimeter length comes from one
-/// trace of the outer contour starting at the blob's seed.
+/// overflow. It burns a horizontal run of pixels at a time; area, boundary
+/// count, moments and bounding box are accumulated run by run during the same
+/// fill; the chain-code perimeter length comes from one trace of the outer
+/// contour starting at the blob's seed. Labels are numbered in the raster
+/// order of the blobs' first pixels, so the result is deterministic.
 ///
 /// ```
 /// use image::{GrayImage, Luma};

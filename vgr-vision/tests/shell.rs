@@ -354,3 +354,32 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn shell_normals_share_the_blob_angle_convention() {
+    // At the ends of an ellipse's major axis the normal is the major axis, so
+    // the shell and Blob::orientation must agree (both from +x toward +y).
+    for deg in [-60.0f64, -20.0, 30.0, 75.0] {
+        let a = deg.to_radians();
+        let (cx, cy, major) = (100.0, 100.0, 60.0);
+        let img = ellipse(200, 200, cx, cy, major, 25.0, a);
+        let blob = vgr_vision::label_blobs(&img).blobs[0].clone();
+        let b = shell(&img);
+        let tip = (cx + (major - 0.5) * a.cos(), cy + (major - 0.5) * a.sin());
+        let (x, y, theta) = boundary_pixels(&b)
+            .into_iter()
+            .min_by(|p, q| {
+                let d =
+                    |r: &(u32, u32, f64)| (f64::from(r.0) - tip.0).hypot(f64::from(r.1) - tip.1);
+                d(p).total_cmp(&d(q))
+            })
+            .unwrap();
+        // The tip's radius of curvature is b²/a ≈ 10 px: half a pixel along the
+        // contour already turns the normal by ~3°.
+        assert!(
+            orientation_diff(theta, blob.orientation).to_degrees() < 5.0,
+            "{deg}°: normal at ({x},{y}) is {}°",
+            theta.to_degrees()
+        );
+    }
+}

@@ -1,0 +1,215 @@
+//! What a plan returns: the grasp, per-level statistics and the samples.
+
+/// A two-finger grasp in image coordinates (u right, v down, px; pixel
+/// centres at integer coordinates).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Grasp {
+    /// The sampled contact (a boundary pixel), (u, v).
+    pub p1: (f64, f64),
+    /// The opposite contact found along p1's inward normal, (u, v).
+    pub p2: (f64, f64),
+    /// Midpoint of the contacts: where the tool centre goes, (u, v).
+    pub center: (f64, f64),
+    /// Orientation of the grasp line, rad: the direction p1→p2,
+    /// `atan2(v2 − v1, u2 − u1)`, folded modulo π into `[−π/2, π/2)` (the jaw
+    /// is symmetric, so angle and angle + π close on the same contacts). 0:
+    /// the jaw closes along the image u axis; positive turns toward +v (down),
+    /// i.e. clockwise as the image is displayed.
+    pub angle: f64,
+    /// Distance between the contact pixel centres, px: the part width the
+    /// jaw closes on.
+    pub width: f64,
+    /// Cost of Eq. 29 (lower is better; acceptable at or below
+    /// `PlannerConfig::accept_cost`).
+    pub cost: f64,
+    /// Circular standard deviation of the normals in p1's window, rad.
+    pub curvature: f64,
+    /// Angle between the two contact normals, rad, in `[0, π/2]`.
+    pub parallelism: f64,
+    /// Perpendicular distance from the centroid to the grasp line, px.
+    pub center_distance: f64,
+    /// Quadtree level that sampled p1 (for `plan_exhaustive`: `max_level`,
+    /// whose windows give the curvature).
+    pub level: u8,
+    /// Nguyen's force closure for friction μ: the grasp line lies inside both
+    /// contacts' friction cones (each normal within `atan μ` of the line).
+    pub force_closure: bool,
+}
+
+/// Why a candidate was dropped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Rejection {
+    /// Its window's normals spread more than `max_curvature`.
+    Curvature,
+    /// No valid opposite contact: the inward side is ambiguous, or the line's
+    /// first exit is not on the boundary.
+    NoOpposite,
+    /// The part is wider than the gripper's `max_opening` there.
+    TooWide,
+    /// The part is narrower than the gripper's `min_opening` there.
+    TooNarrow,
+    /// A finger's footprint (open, or closing) covers part pixels beyond the
+    /// collision tolerance.
+    Collision,
+}
+
+/// Rejection counts by reason.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Rejections {
+    /// Curvature too high.
+    pub curvature: usize,
+    /// No valid opposite point.
+    pub no_opposite: usize,
+    /// Wider than the gripper.
+    pub too_wide: usize,
+    /// Narrower than the gripper's minimum.
+    pub too_narrow: usize,
+    /// Collision.
+    pub collision: usize,
+}
+
+impl Rejections {
+    /// Counts one rejection.
+    pub fn add(&mut self, why: Rejection) {
+        match why {
+            Rejection::Curvature => self.curvature += 1,
+            Rejection::NoOpposite => self.no_opposite += 1,
+            Rejection::TooWide => self.too_wide += 1,
+            Rejection::TooNarrow => self.too_narrow += 1,
+            Rejection::Collision => self.collision += 1,
+        }
+    }
+
+    /// Adds another set of counts.
+    pub fn merge(&mut self, other: &Rejections) {
+        self.curvature += other.curvature;
+        self.no_opposite += other.no_opposite;
+        self.too_wide += other.too_wide;
+        self.too_narrow += other.too_narrow;
+        self.collision += other.collision;
+    }
+
+    /// Width rejections, either way.
+    pub fn width(&self) -> usize {
+        self.too_wide + self.too_narrow
+    }
+
+    /// All rejections.
+    pub fn total(&self) -> usize {
+        self.curvature + self.no_opposite + self.width() + self.collision
+    }
+
+    /// The most frequent reason (ties go to the earlier reason in
+    /// [`Rejection`] order); `None` when nothing was rejected.
+    pub fn dominant(&self) -> Option<Rejection> {
+        let counts = [
+            (Rejection::Curvature, self.curvature),
+            (Rejection::NoOpposite, self.no_opposite),
+            (Rejection::TooWide, self.too_wide),
+            (Rejection::TooNarrow, self.too_narrow),
+            (Rejection::Collision, self.collision),
+        ];
+        counts
+            .iter()
+            .filter(|(_, n)| *n > 0)
+            .fold(
+                None,
+                |best: Option<(Rejection, usize)>, &(r, n)| match best {
+                    Some((_, bn)) if bn >= n => best,
+                    _ => Some((r, n)),
+                },
+            )
+            .map(|(r, _)| r)
+    }
+}
+
+/// Statistics of one quadtree level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct LevelStats {
+    /// Level, 1-based (level `L` is a `2^(L+1)`-a-side grid over the part).
+    pub level: u8,
+    /// Windows examined: the children of the windows kept one level up.
+    pub windows: usize,
+    /// Windows that hold boundary and were kept.
+    pub boundary_windows: usize,
+    /// Candidate contacts sampled (midline crossings), the "Number of
+    /// Points" of Table 6 (at most `2·4^(L+1)`).
+    pub candidates: usize,
+    /// Candidates dropped, by reason.
+    pub rejections: Rejections,
+    /// Lowest cost of a collision-free grasp found up to and including this
+    /// level (acceptable or not); `None` before any.
+    pub best_cost: Option<f64>,
+}
+
+/// One evaluated candidate, for drawing (the left panels of Figs. 34–39).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Sample {
+    /// The sampled contact, (u, v) px.
+    pub p1: (f64, f64),
+    /// The opposite contact, when the search got that far.
+    pub p2: Option<(f64, f64)>,
+    /// Level that sampled it.
+    pub level: u8,
+    /// Cost, when all features were computed.
+    pub cost: Option<f64>,
+    /// Why it was dropped; `None` if it passed every check it was given (the
+    /// collision check is only run on candidates that could enter the result).
+    pub rejection: Option<Rejection>,
+}
+
+/// The result of a plan.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PlanReport {
+    /// The best acceptable grasp (cost at most `accept_cost`, collision
+    /// free), or `None` with the reasons in `levels`.
+    pub grasp: Option<Grasp>,
+    /// Acceptable, collision-free grasps, best first, at most
+    /// `PlannerConfig::max_ranked`, with near-duplicates (both contacts within
+    /// 2 px of a better one's) left out: the next entries are the retries when
+    /// the first grasp fails. `ranked[0]` is `grasp`.
+    pub ranked: Vec<Grasp>,
+    /// The lowest-cost collision-free grasp even if it is not acceptable (for
+    /// diagnosis); equals `grasp` when that is `Some`.
+    pub best: Option<Grasp>,
+    /// Per-level statistics, in order, up to the level where the plan stopped.
+    pub levels: Vec<LevelStats>,
+    /// Every evaluated candidate (empty when `record_samples` is off).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub samples: Vec<Sample>,
+}
+
+impl PlanReport {
+    /// Rejection counts summed over all levels.
+    pub fn rejections(&self) -> Rejections {
+        let mut total = Rejections::default();
+        for l in &self.levels {
+            total.merge(&l.rejections);
+        }
+        total
+    }
+
+    /// Candidates sampled over all levels.
+    pub fn candidates(&self) -> usize {
+        self.levels.iter().map(|l| l.candidates).sum()
+    }
+
+    /// The deepest level evaluated.
+    pub fn final_level(&self) -> u8 {
+        self.levels.last().map_or(0, |l| l.level)
+    }
+
+    /// The `n`-th best acceptable grasp (0 is [`PlanReport::grasp`]).
+    pub fn nth_best(&self, n: usize) -> Option<&Grasp> {
+        self.ranked.get(n)
+    }
+}

@@ -28,7 +28,7 @@ pub(crate) fn swept_part_pixels(
     tolerance: u32,
 ) -> u32 {
     let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
-    let width = dx.hypot(dy);
+    let width = (dx * dx + dy * dy).sqrt();
     if width <= 0.0 {
         return 0;
     }
@@ -37,28 +37,47 @@ pub(crate) fn swept_part_pixels(
     let c = ((p1.0 + p2.0) / 2.0, (p1.1 + p2.1) / 2.0);
     let s_from = width / 2.0 + CONTACT_CLEARANCE;
     let s_to = gripper.max_opening.max(width) / 2.0 + gripper.finger_depth;
-    let half_f = gripper.finger_width / 2.0;
-    let s_steps = (s_to - s_from).max(0.0).ceil() as i32;
-    let t_steps = gripper.finger_width.ceil() as i32;
+    // Sample centres at near-unit spacing, all strictly inside the region.
+    let s_steps = (s_to - s_from).round().max(1.0);
+    let s_step = (s_to - s_from).max(0.0) / s_steps;
+    let t_steps = gripper.finger_width.round().max(1.0);
+    let t_step = gripper.finger_width / t_steps;
+    let half_t = gripper.finger_width / 2.0;
+    let fixed = |v: f64| (v * FIXED_ONE) as i64;
     let mut count = 0u32;
     for side in [1.0, -1.0] {
-        for i in 0..s_steps {
-            let s = side * (s_from + f64::from(i) + 0.5).min(s_to);
-            for j in 0..t_steps {
-                let t = (-half_f + f64::from(j) + 0.5).min(half_f);
-                let x = (c.0 + s * a.0 + t * b.0).round() as i32;
-                let y = (c.1 + s * a.1 + t * b.1).round() as i32;
-                if raster.is_part(x, y) {
+        // 16.16 fixed point, stepped incrementally (see `opposite::Ray`).
+        let (sa, tb) = (
+            (side * s_step * a.0, side * s_step * a.1),
+            (t_step * b.0, t_step * b.1),
+        );
+        let (sdx, sdy) = (fixed(sa.0), fixed(sa.1));
+        let (tdx, tdy) = (fixed(tb.0), fixed(tb.1));
+        let s0 = side * (s_from + s_step / 2.0);
+        let t0 = -half_t + t_step / 2.0;
+        let mut row_x = fixed(c.0 + s0 * a.0 + t0 * b.0) + FIXED_HALF;
+        let mut row_y = fixed(c.1 + s0 * a.1 + t0 * b.1) + FIXED_HALF;
+        for _ in 0..s_steps as i32 {
+            let (mut x, mut y) = (row_x, row_y);
+            for _ in 0..t_steps as i32 {
+                if raster.is_part((x >> 16) as i32, (y >> 16) as i32) {
                     count += 1;
                     if count > tolerance {
                         return count;
                     }
                 }
+                x += tdx;
+                y += tdy;
             }
+            row_x += sdx;
+            row_y += sdy;
         }
     }
     count
 }
+
+const FIXED_ONE: f64 = 65536.0;
+const FIXED_HALF: i64 = 1 << 15;
 
 #[cfg(test)]
 mod tests {

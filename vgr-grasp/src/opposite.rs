@@ -24,14 +24,41 @@ pub(crate) enum Opposite {
     BeyondLimit((i32, i32)),
 }
 
-/// Sample `k` of the line from `p` along unit `d`.
-#[inline]
-pub(crate) fn ray_point(p: (i32, i32), d: (f64, f64), k: i32) -> (i32, i32) {
-    let k = f64::from(k);
-    (
-        (f64::from(p.0) + k * d.0).round() as i32,
-        (f64::from(p.1) + k * d.1).round() as i32,
-    )
+/// The sampled line from a pixel along a unit direction, in 16.16 fixed
+/// point: `at(k)` is the pixel nearest `p + k·d`. Fixed point because float
+/// rounding is a libm call on baseline x86-64 and this is the planner's
+/// innermost loop; the arithmetic shift floors negative (off-image)
+/// coordinates correctly.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ray {
+    x: i64,
+    y: i64,
+    dx: i64,
+    dy: i64,
+}
+
+const ONE: f64 = 65536.0;
+const HALF: i64 = 1 << 15;
+
+impl Ray {
+    pub fn new(p: (i32, i32), d: (f64, f64)) -> Self {
+        Self {
+            x: i64::from(p.0) << 16,
+            y: i64::from(p.1) << 16,
+            dx: (d.0 * ONE).round() as i64,
+            dy: (d.1 * ONE).round() as i64,
+        }
+    }
+
+    /// Sample `k` (k = 0 is the start pixel).
+    #[inline]
+    pub fn at(&self, k: i32) -> (i32, i32) {
+        let k = i64::from(k);
+        (
+            ((self.x + k * self.dx + HALF) >> 16) as i32,
+            ((self.y + k * self.dy + HALF) >> 16) as i32,
+        )
+    }
 }
 
 /// The unit normal at `p` pointing into the part, from the axial normal
@@ -42,9 +69,10 @@ pub(crate) fn inward_normal(raster: &Raster<'_>, p: (i32, i32), theta: f64) -> O
     let n = (theta.cos(), theta.sin());
     let minus = (-n.0, -n.1);
     let count = |d: (f64, f64)| {
+        let ray = Ray::new(p, d);
         (1..=3)
             .filter(|&k| {
-                let q = ray_point(p, d, k);
+                let q = ray.at(k);
                 raster.is_part(q.0, q.1)
             })
             .count()
@@ -65,8 +93,9 @@ pub(crate) fn find_opposite(
     d: (f64, f64),
     limit: i32,
 ) -> Opposite {
+    let ray = Ray::new(p1, d);
     let part = |k: i32| {
-        let q = ray_point(p1, d, k);
+        let q = ray.at(k);
         raster.is_part(q.0, q.1)
     };
     // Beyond width + height steps the line is off the image: background.
@@ -85,9 +114,9 @@ pub(crate) fn find_opposite(
     match (1..=lo.min(limit)).find(|&k| !part(k)) {
         // Perturb and continue from the first gap `k`: every sample before it
         // is part, so a search on [0, k] ends at once at k − 1.
-        Some(k) => Opposite::Contact(ray_point(p1, d, k - 1)),
-        None if lo > limit => Opposite::BeyondLimit(ray_point(p1, d, lo)),
-        None => Opposite::Contact(ray_point(p1, d, lo)),
+        Some(k) => Opposite::Contact(ray.at(k - 1)),
+        None if lo > limit => Opposite::BeyondLimit(ray.at(lo)),
+        None => Opposite::Contact(ray.at(lo)),
     }
 }
 
@@ -132,13 +161,35 @@ mod tests {
 
     /// The independent reference: walk the same samples one by one.
     fn walk(raster: &Raster<'_>, p1: (i32, i32), d: (f64, f64)) -> (i32, i32) {
+        let ray = Ray::new(p1, d);
         let mut k = 1;
         loop {
-            let q = ray_point(p1, d, k);
+            let q = ray.at(k);
             if !raster.is_part(q.0, q.1) {
-                return ray_point(p1, d, k - 1);
+                return ray.at(k - 1);
             }
             k += 1;
+        }
+    }
+
+    #[test]
+    fn ray_samples_are_the_nearest_pixels_and_8_connected() {
+        for i in 0..64 {
+            let a = f64::from(i) / 64.0 * std::f64::consts::TAU;
+            let d = (a.cos(), a.sin());
+            let ray = Ray::new((3, -2), d);
+            let mut prev = ray.at(0);
+            assert_eq!(prev, (3, -2));
+            for k in 1..300 {
+                let q = ray.at(k);
+                let (x, y) = (3.0 + f64::from(k) * d.0, -2.0 + f64::from(k) * d.1);
+                // The direction is quantised to 2^-16: k steps drift k/2^17.
+                let slack = 0.5 + f64::from(k) / 131072.0 + 1e-9;
+                assert!((f64::from(q.0) - x).abs() <= slack, "{q:?} {x}");
+                assert!((f64::from(q.1) - y).abs() <= slack, "{q:?} {y}");
+                assert!((q.0 - prev.0).abs() <= 1 && (q.1 - prev.1).abs() <= 1);
+                prev = q;
+            }
         }
     }
 

@@ -322,7 +322,7 @@ impl Run {
         };
         // 3. Width against the gripper.
         let (a, b) = (to_f64(p1), to_f64(p2));
-        let width = (b.0 - a.0).hypot(b.1 - a.1);
+        let width = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
         if width > ctx.gripper.max_opening {
             return (Some(Rejection::TooWide), Some(p2), None);
         }

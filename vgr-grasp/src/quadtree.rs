@@ -38,27 +38,31 @@ pub(crate) struct BoundarySet {
 }
 
 impl BoundarySet {
-    /// One pass over the image. Rows without boundary are skipped with a
-    /// branch-free OR-reduction the compiler vectorises.
+    /// One pass over the image in 32-byte chunks: a chunk without boundary
+    /// (most of the frame) is skipped after a branch-free OR-reduction the
+    /// compiler vectorises.
     pub fn collect(raster: &Raster<'_>) -> Option<Self> {
+        const CHUNK: usize = 32;
         let mut pixels = Vec::new();
         let (mut left, mut top, mut right, mut bottom) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
         for y in 0..raster.height {
             let row = raster.row(y);
-            let any = row
-                .iter()
-                .fold(0u8, |acc, &g| acc | u8::from(is_boundary_level(g)));
-            if any == 0 {
-                continue;
-            }
-            top = top.min(y);
-            bottom = bottom.max(y + 1);
-            for (x, &g) in row.iter().enumerate() {
-                if is_boundary_level(g) {
-                    let x = x as i32;
-                    left = left.min(x);
-                    right = right.max(x + 1);
-                    pixels.push(BoundaryPixel { x, y, level: g });
+            for (c, chunk) in row.chunks(CHUNK).enumerate() {
+                let any = chunk
+                    .iter()
+                    .fold(0u8, |acc, &g| acc | u8::from(is_boundary_level(g)));
+                if any == 0 {
+                    continue;
+                }
+                for (i, &g) in chunk.iter().enumerate() {
+                    if is_boundary_level(g) {
+                        let x = (c * CHUNK + i) as i32;
+                        left = left.min(x);
+                        right = right.max(x + 1);
+                        top = top.min(y);
+                        bottom = bottom.max(y + 1);
+                        pixels.push(BoundaryPixel { x, y, level: g });
+                    }
                 }
             }
         }

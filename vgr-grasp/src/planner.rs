@@ -92,7 +92,7 @@ pub fn plan_grasp(
                 }
             }
         }
-        stats.best_cost = run.best.map(|g| g.cost);
+        run.resolve(&ctx, &mut stats);
         run.levels.push(stats);
         if config.early_stop && run.has_acceptable() {
             break;
@@ -159,7 +159,7 @@ pub fn plan_exhaustive(
             stats.rejections.add(why);
         }
     }
-    stats.best_cost = run.best.map(|g| g.cost);
+    run.resolve(&ctx, &mut stats);
     run.levels.push(stats);
     Ok(run.finish())
 }
@@ -212,13 +212,13 @@ impl<'a> Context<'a> {
     }
 
     /// The normal orientation at a boundary pixel, rad in `[0, π)`: the axial
-    /// mean over the boundary pixels of its 5×5 neighbourhood, which steadies
-    /// the per-pixel gradient direction (a one-degree error moves the line
-    /// 1.7 px at 100 px); the pixel's own value if the mean is undefined.
+    /// mean over the boundary pixels of its 3×3 neighbourhood, which steadies
+    /// the per-pixel value (a one-degree error moves the line 1.7 px at
+    /// 100 px); the pixel's own value if the mean is undefined.
     fn normal(&self, p: (i32, i32)) -> f64 {
         let mut sum = AxialSum::default();
-        for y in p.1 - 2..=p.1 + 2 {
-            for x in p.0 - 2..=p.0 + 2 {
+        for y in p.1 - 1..=p.1 + 1 {
+            for x in p.0 - 1..=p.0 + 1 {
                 let g = self.raster.get(x, y);
                 if crate::raster::is_boundary_level(g) {
                     sum.add(&self.table, g);
@@ -236,6 +236,9 @@ struct Run {
     ranked: Vec<Grasp>,
     samples: Vec<Sample>,
     levels: Vec<LevelStats>,
+    /// Candidates of the current level that passed every check but the
+    /// collision one, with their sample index.
+    pending: Vec<(Grasp, usize)>,
     accept_cost: f64,
     max_ranked: usize,
     record: bool,
@@ -248,6 +251,7 @@ impl Run {
             ranked: Vec::new(),
             samples: Vec::new(),
             levels: Vec::new(),
+            pending: Vec::new(),
             accept_cost: config.accept_cost,
             max_ranked: config.max_ranked,
             record: config.record_samples,
@@ -268,8 +272,9 @@ impl Run {
         }
     }
 
-    /// Evaluates the candidate contact `p` of window `w` (§5.4), returning
-    /// the rejection if any.
+    /// Evaluates the candidate contact `p` of window `w` (§5.4) up to the
+    /// collision check, returning the rejection if any; a candidate that
+    /// passes is queued for [`Run::resolve`].
     fn evaluate(
         &mut self,
         ctx: &Context<'_>,
@@ -277,108 +282,74 @@ impl Run {
         w: &Window,
         level: u8,
     ) -> Option<Rejection> {
-        let (outcome, p2, cost) = self.features(ctx, p, w, level);
+        let (outcome, p2) = match features(ctx, p, w, level) {
+            Ok(grasp) => {
+                self.pending.push((grasp, self.samples.len()));
+                (None, Some(grasp.p2))
+            }
+            Err((why, p2)) => (Some(why), p2.map(to_f64)),
+        };
         if self.record {
             self.samples.push(Sample {
                 p1: to_f64(p),
-                p2: p2.map(to_f64),
+                p2,
                 level,
-                cost,
+                cost: self
+                    .pending
+                    .last()
+                    .filter(|_| outcome.is_none())
+                    .map(|g| g.0.cost),
                 rejection: outcome,
             });
         }
         outcome
     }
 
-    fn features(
-        &mut self,
-        ctx: &Context<'_>,
-        p1: (i32, i32),
-        w: &Window,
-        level: u8,
-    ) -> (Option<Rejection>, Option<(i32, i32)>, Option<f64>) {
-        let cfg = &ctx.config;
-        // 1. Curvature of the window: the cheap test that drops most.
-        let curvature = w.normals.std_dev();
-        if curvature > cfg.max_curvature {
-            return (Some(Rejection::Curvature), None, None);
+    /// The collision check (§5.5) of the level's queued candidates, cheapest
+    /// first, on each one that would become the best or enter the ranked list
+    /// — the thesis checks "only a new best", and visiting in cost order
+    /// gives the same winner (the lowest-cost collision-free candidate, ties
+    /// to the earliest sampled) with the fewest checks.
+    fn resolve(&mut self, ctx: &Context<'_>, stats: &mut LevelStats) {
+        let mut pending = std::mem::take(&mut self.pending);
+        pending.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
+        for (grasp, sample) in pending.drain(..) {
+            let cost = grasp.cost;
+            let improves_best = self.best.is_none_or(|g| cost < g.cost);
+            let enters_ranked = cost <= self.accept_cost
+                && (self.ranked.len() < self.max_ranked
+                    || self.ranked.last().is_some_and(|g| cost < g.cost));
+            if !(improves_best || enters_ranked) {
+                // Costs only grow from here and the bars only tighten.
+                break;
+            }
+            let tolerance = ctx.config.collision_tolerance;
+            if swept_part_pixels(&ctx.raster, grasp.p1, grasp.p2, &ctx.gripper, tolerance)
+                > tolerance
+            {
+                stats.rejections.add(Rejection::Collision);
+                if let Some(s) = self.samples.get_mut(sample).filter(|_| self.record) {
+                    s.rejection = Some(Rejection::Collision);
+                }
+                continue;
+            }
+            if improves_best {
+                self.best = Some(grasp);
+            }
+            if enters_ranked {
+                self.insert_ranked(grasp);
+            }
         }
-        // 2. Opposite contact along the inward normal. (The pseudocode takes
-        // the centre distance first; it rejects nothing, so it is computed
-        // below on the final line p1–p2.)
-        let n1 = ctx.normal(p1);
-        let Some(d) = inward_normal(&ctx.raster, p1, n1) else {
-            return (Some(Rejection::NoOpposite), None, None);
-        };
-        // Look for the first exit a little past the opening: anything beyond
-        // is too wide whatever it is.
-        let limit = (ctx.gripper.max_opening.ceil() as i32).saturating_add(2);
-        let q = match find_opposite(&ctx.raster, p1, d, limit) {
-            Opposite::Contact(q) => q,
-            Opposite::BeyondLimit(q) => return (Some(Rejection::TooWide), Some(q), None),
-        };
-        let Some(p2) = snap_to_boundary(&ctx.raster, p1, d, q) else {
-            return (Some(Rejection::NoOpposite), Some(q), None);
-        };
-        // 3. Width against the gripper.
-        let (a, b) = (to_f64(p1), to_f64(p2));
-        let width = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
-        if width > ctx.gripper.max_opening {
-            return (Some(Rejection::TooWide), Some(p2), None);
-        }
-        if width < ctx.gripper.min_opening || width == 0.0 {
-            return (Some(Rejection::TooNarrow), Some(p2), None);
-        }
-        // 4. Parallelism, centre distance, cost (Eq. 29).
-        let n2 = ctx.normal(p2);
-        let parallelism = axial_difference(n1, n2);
-        let axis = ((b.0 - a.0) / width, (b.1 - a.1) / width);
-        let center_distance =
-            ((ctx.centroid.0 - a.0) * axis.1 - (ctx.centroid.1 - a.1) * axis.0).abs();
-        let cost = cfg.curvature_weight * curvature / cfg.max_curvature
-            + cfg.parallelism_weight * parallelism / ctx.friction_angle
-            + cfg.center_weight * center_distance / ctx.radius;
-        // 5. Collision, only for a grasp that would enter the result.
-        let improves_best = self.best.is_none_or(|g| cost < g.cost);
-        let enters_ranked = cost <= self.accept_cost
-            && (self.ranked.len() < self.max_ranked
-                || self.ranked.last().is_some_and(|g| cost < g.cost));
-        if !(improves_best || enters_ranked) {
-            return (None, Some(p2), Some(cost));
-        }
-        let blocked = swept_part_pixels(&ctx.raster, a, b, &ctx.gripper, cfg.collision_tolerance);
-        if blocked > cfg.collision_tolerance {
-            return (Some(Rejection::Collision), Some(p2), Some(cost));
-        }
-        let line = axis.1.atan2(axis.0);
-        let grasp = Grasp {
-            p1: a,
-            p2: b,
-            center: ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0),
-            angle: fold_angle(line),
-            width,
-            cost,
-            curvature,
-            parallelism,
-            center_distance,
-            level,
-            force_closure: axial_difference(line, n1) <= ctx.friction_angle
-                && axial_difference(line, n2) <= ctx.friction_angle,
-        };
-        if improves_best {
-            self.best = Some(grasp);
-        }
-        if enters_ranked {
-            self.insert_ranked(grasp);
-        }
-        (None, Some(p2), Some(cost))
+        self.pending = pending;
+        stats.best_cost = self.best.map(|g| g.cost);
     }
 
     /// Inserts in cost order (stable: equal costs keep discovery order),
     /// dropping near-duplicates of a better entry and trimming to size.
     fn insert_ranked(&mut self, g: Grasp) {
         let same = |h: &Grasp| {
-            let near = |p: (f64, f64), q: (f64, f64)| (p.0 - q.0).hypot(p.1 - q.1) <= 2.0;
+            let near =
+                |p: (f64, f64), q: (f64, f64)| (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2) <= 4.0;
             (near(g.p1, h.p1) && near(g.p2, h.p2)) || (near(g.p1, h.p2) && near(g.p2, h.p1))
         };
         if let Some(i) = self.ranked.iter().position(same) {
@@ -391,6 +362,69 @@ impl Run {
         self.ranked.insert(at, g);
         self.ranked.truncate(self.max_ranked);
     }
+}
+
+type Dropped = (Rejection, Option<(i32, i32)>);
+
+/// The features of a candidate in the pseudocode's order, each able to
+/// reject it: the grasp it would be, or why not (with the opposite contact
+/// when the search got that far).
+fn features(ctx: &Context<'_>, p1: (i32, i32), w: &Window, level: u8) -> Result<Grasp, Dropped> {
+    let cfg = &ctx.config;
+    // 1. Curvature of the window: the cheap test that drops most.
+    let curvature = w.normals.std_dev();
+    if curvature > cfg.max_curvature {
+        return Err((Rejection::Curvature, None));
+    }
+    // 2. Opposite contact along the inward normal. (The pseudocode takes the
+    // centre distance first; it rejects nothing, so it is computed below on
+    // the final line p1–p2.)
+    let n1 = ctx.normal(p1);
+    let Some(d) = inward_normal(&ctx.raster, p1, n1) else {
+        return Err((Rejection::NoOpposite, None));
+    };
+    // Look for the first exit a little past the opening: anything beyond is
+    // too wide whatever it is.
+    let limit = (ctx.gripper.max_opening.ceil() as i32).saturating_add(2);
+    let q = match find_opposite(&ctx.raster, p1, d, limit) {
+        Opposite::Contact(q) => q,
+        Opposite::BeyondLimit(q) => return Err((Rejection::TooWide, Some(q))),
+    };
+    let Some(p2) = snap_to_boundary(&ctx.raster, p1, d, q) else {
+        return Err((Rejection::NoOpposite, Some(q)));
+    };
+    // 3. Width against the gripper.
+    let (a, b) = (to_f64(p1), to_f64(p2));
+    let width = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+    if width > ctx.gripper.max_opening {
+        return Err((Rejection::TooWide, Some(p2)));
+    }
+    if width < ctx.gripper.min_opening || width == 0.0 {
+        return Err((Rejection::TooNarrow, Some(p2)));
+    }
+    // 4. Parallelism, centre distance, cost (Eq. 29).
+    let n2 = ctx.normal(p2);
+    let parallelism = axial_difference(n1, n2);
+    let axis = ((b.0 - a.0) / width, (b.1 - a.1) / width);
+    let center_distance = ((ctx.centroid.0 - a.0) * axis.1 - (ctx.centroid.1 - a.1) * axis.0).abs();
+    let cost = cfg.curvature_weight * curvature / cfg.max_curvature
+        + cfg.parallelism_weight * parallelism / ctx.friction_angle
+        + cfg.center_weight * center_distance / ctx.radius;
+    let line = axis.1.atan2(axis.0);
+    Ok(Grasp {
+        p1: a,
+        p2: b,
+        center: ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0),
+        angle: fold_angle(line),
+        width,
+        cost,
+        curvature,
+        parallelism,
+        center_distance,
+        level,
+        force_closure: axial_difference(line, n1) <= ctx.friction_angle
+            && axial_difference(line, n2) <= ctx.friction_angle,
+    })
 }
 
 fn to_f64(p: (i32, i32)) -> (f64, f64) {

@@ -38,32 +38,36 @@ pub(crate) struct BoundarySet {
 }
 
 impl BoundarySet {
-    /// One pass over the image in 32-byte chunks: a chunk without boundary
-    /// (most of the frame) is skipped after a branch-free OR-reduction the
-    /// compiler vectorises.
+    /// One pass over the image, eight bytes at a time: a word that is all
+    /// background or all interior (most of the frame) is skipped with one
+    /// compare, and only the rest is looked at byte by byte.
     pub fn collect(raster: &Raster<'_>) -> Option<Self> {
-        const CHUNK: usize = 32;
         let mut pixels = Vec::new();
         let (mut left, mut top, mut right, mut bottom) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
+        let mut visit = |x: i32, y: i32, g: u8| {
+            if is_boundary_level(g) {
+                left = left.min(x);
+                right = right.max(x + 1);
+                top = top.min(y);
+                bottom = bottom.max(y + 1);
+                pixels.push(BoundaryPixel { x, y, level: g });
+            }
+        };
         for y in 0..raster.height {
             let row = raster.row(y);
-            for (c, chunk) in row.chunks(CHUNK).enumerate() {
-                let any = chunk
-                    .iter()
-                    .fold(0u8, |acc, &g| acc | u8::from(is_boundary_level(g)));
-                if any == 0 {
+            let words = row.chunks_exact(8);
+            let tail_start = row.len() - words.remainder().len();
+            for (c, word) in words.enumerate() {
+                let w = u64::from_le_bytes(word.try_into().unwrap_or([0; 8]));
+                if w == 0 || w == u64::MAX {
                     continue;
                 }
-                for (i, &g) in chunk.iter().enumerate() {
-                    if is_boundary_level(g) {
-                        let x = (c * CHUNK + i) as i32;
-                        left = left.min(x);
-                        right = right.max(x + 1);
-                        top = top.min(y);
-                        bottom = bottom.max(y + 1);
-                        pixels.push(BoundaryPixel { x, y, level: g });
-                    }
+                for (i, &g) in word.iter().enumerate() {
+                    visit((c * 8 + i) as i32, y, g);
                 }
+            }
+            for (i, &g) in row[tail_start..].iter().enumerate() {
+                visit((tail_start + i) as i32, y, g);
             }
         }
         (!pixels.is_empty()).then_some(Self {
@@ -80,7 +84,7 @@ impl BoundarySet {
     pub fn half_diagonal(&self) -> f64 {
         let w = f64::from(self.right - self.left);
         let h = f64::from(self.bottom - self.top);
-        (w.hypot(h) / 2.0).max(1.0)
+        ((w * w + h * h).sqrt() / 2.0).max(1.0)
     }
 }
 
@@ -126,10 +130,13 @@ impl Level {
         let xs = edges(set.left, set.right);
         let ys = edges(set.top, set.bottom);
         let mut stats = vec![AxialSum::default(); (n * n) as usize];
-        let (w, h) = (set.right - set.left, set.bottom - set.top);
+        // Column and row → cell lookups: two divisions per pixel otherwise.
+        let lookup =
+            |span: i32| -> Vec<u32> { (0..span).map(|d| cell_index(d, span, n)).collect() };
+        let (col, row) = (lookup(set.right - set.left), lookup(set.bottom - set.top));
         for p in &set.pixels {
-            let i = cell_index(p.x - set.left, w, n);
-            let j = cell_index(p.y - set.top, h, n);
+            let i = col[(p.x - set.left) as usize];
+            let j = row[(p.y - set.top) as usize];
             stats[(j * n + i) as usize].add(table, p.level);
         }
         let mut kept = vec![false; (n * n) as usize];

@@ -116,13 +116,20 @@ impl AxialSum {
         if self.n == 0 {
             return 0.0;
         }
-        let r = (self.cos2.hypot(self.sin2) / f64::from(self.n)).clamp(1e-9, 1.0);
+        let r = (self.resultant() / f64::from(self.n)).clamp(1e-9, 1.0);
         (-2.0 * r.ln()).sqrt() / 2.0
+    }
+
+    /// Length of the doubled-angle resultant (plain sqrt: `hypot` is a slow
+    /// libm call and the sums are far from overflow).
+    #[inline]
+    fn resultant(&self) -> f64 {
+        (self.cos2 * self.cos2 + self.sin2 * self.sin2).sqrt()
     }
 
     /// Mean axial angle in `[0, π)`, or `None` when the normals cancel out.
     pub fn mean(&self) -> Option<f64> {
-        if self.n == 0 || self.cos2.hypot(self.sin2) < 1e-9 * f64::from(self.n) {
+        if self.n == 0 || self.resultant() < 1e-9 * f64::from(self.n) {
             return None;
         }
         Some((self.sin2.atan2(self.cos2) / 2.0).rem_euclid(std::f64::consts::PI))

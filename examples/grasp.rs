@@ -1,2 +1,235 @@
-//! Placeholder until its issue lands.
-fn main() {}
+//! Plan a grasp on a picture of one part.
+//!
+//! ```text
+//! cargo run --release --example grasp -- IMAGE.png [--dark-on-light] \
+//!     [--opening MIN MAX] [--out overlay.png] [--json]
+//! ```
+//!
+//! Finds the target (Otsu threshold, largest blob), builds its boundary image,
+//! plans, and prints the grasp: contacts, angle, width, cost, level, force
+//! closure and planning time. Without `--opening` the gripper is scaled to the
+//! part (opening 60 % of its larger side, fingers 6 %). `--out` writes an
+//! overlay: every sampled candidate (grey: rejected for curvature, orange:
+//! width, red: collision or no opposite point, green: evaluated), the chosen
+//! grasp in blue and the open fingers' footprints. `--json` prints the whole
+//! `PlanReport` (without samples) as one JSON object.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use image::{GrayImage, Rgb, RgbImage};
+use imageproc::drawing::{draw_filled_circle_mut, draw_line_segment_mut};
+use vgr_grasp::{Grasp, Gripper, PlanReport, PlannerConfig, Rejection, plan_grasp};
+use vgr_vision::{BlobFilter, Polarity, ShellParams, TargetConfig, boundary_image, find_target};
+
+struct Args {
+    image: String,
+    dark_on_light: bool,
+    opening: Option<(f64, f64)>,
+    out: Option<String>,
+    json: bool,
+}
+
+fn parse() -> Result<Args, String> {
+    let mut it = std::env::args().skip(1);
+    let mut args = Args {
+        image: String::new(),
+        dark_on_light: false,
+        opening: None,
+        out: None,
+        json: false,
+    };
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--dark-on-light" => args.dark_on_light = true,
+            "--json" => args.json = true,
+            "--out" => args.out = Some(it.next().ok_or("--out needs a path")?),
+            "--opening" => {
+                let mut num = || -> Result<f64, String> {
+                    it.next()
+                        .ok_or("--opening needs MIN MAX")?
+                        .parse::<f64>()
+                        .map_err(|e| format!("--opening: {e}"))
+                };
+                args.opening = Some((num()?, num()?));
+            }
+            other if other.starts_with("--") => return Err(format!("unknown option {other}")),
+            path => args.image = path.to_string(),
+        }
+    }
+    if args.image.is_empty() {
+        return Err(
+            "usage: grasp IMAGE.png [--dark-on-light] [--opening MIN MAX] \
+                    [--out overlay.png] [--json]"
+                .into(),
+        );
+    }
+    Ok(args)
+}
+
+fn run() -> Result<(), String> {
+    let args = parse()?;
+    let gray = image::open(&args.image)
+        .map_err(|e| format!("{}: {e}", args.image))?
+        .to_luma8();
+    let polarity = if args.dark_on_light {
+        Polarity::DarkOnBright
+    } else {
+        Polarity::BrightOnDark
+    };
+    let target = find_target(
+        &gray,
+        &TargetConfig {
+            polarity,
+            // Any size: the thesis' 20 000 px cap is for its camera.
+            filter: BlobFilter {
+                max_area: u64::MAX,
+                ..BlobFilter::default()
+            },
+            ..TargetConfig::default()
+        },
+    )
+    .map_err(|e| format!("no target: {e}"))?;
+    let mask = target.mask(&gray).map_err(|e| e.to_string())?;
+    let shell = boundary_image(&mask, &ShellParams::default()).map_err(|e| e.to_string())?;
+    let b = target.blob.bbox;
+    let big = f64::from((b.right - b.left + 1).max(b.bottom - b.top + 1));
+    let finger = (0.06 * big).max(4.0);
+    let gripper = match args.opening {
+        Some((min, max)) => Gripper::new(min, max, finger, finger),
+        None => Gripper::new(3.0, 0.6 * big, finger, finger),
+    };
+    let config = PlannerConfig::default();
+    let start = Instant::now();
+    let mut report =
+        plan_grasp(&shell, target.blob.centroid, &gripper, &config).map_err(|e| e.to_string())?;
+    let elapsed = start.elapsed();
+    if let Some(out) = &args.out {
+        overlay(&gray, &report, &gripper)
+            .save(out)
+            .map_err(|e| format!("{out}: {e}"))?;
+    }
+    if args.json {
+        report.samples.clear();
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+        return Ok(());
+    }
+    println!(
+        "target: centroid ({:.1}, {:.1}), area {} px; gripper opening {:.1}..{:.1} px, fingers {:.1}×{:.1} px",
+        target.blob.centroid.0,
+        target.blob.centroid.1,
+        target.blob.area,
+        gripper.min_opening,
+        gripper.max_opening,
+        gripper.finger_width,
+        gripper.finger_depth
+    );
+    match report.grasp {
+        Some(g) => print_grasp(&g),
+        None => println!(
+            "no acceptable grasp; mostly {:?}; rejections {:?}; best {:?}",
+            report.rejections().dominant(),
+            report.rejections(),
+            report.best.map(|g| g.cost)
+        ),
+    }
+    println!(
+        "planned in {:.1} µs over {} level(s), {} candidates, {} alternative(s)",
+        elapsed.as_secs_f64() * 1e6,
+        report.final_level(),
+        report.candidates(),
+        report.ranked.len().saturating_sub(1)
+    );
+    Ok(())
+}
+
+fn print_grasp(g: &Grasp) {
+    println!(
+        "grasp: p1 ({:.0}, {:.0}) p2 ({:.0}, {:.0}) centre ({:.1}, {:.1}) angle {:.1}° width {:.1} px",
+        g.p1.0,
+        g.p1.1,
+        g.p2.0,
+        g.p2.1,
+        g.center.0,
+        g.center.1,
+        g.angle.to_degrees(),
+        g.width
+    );
+    println!(
+        "       cost {:.3} (curvature {:.3} rad, parallelism {:.1}°, centre distance {:.1} px), level {}, force closure {}",
+        g.cost,
+        g.curvature,
+        g.parallelism.to_degrees(),
+        g.center_distance,
+        g.level,
+        g.force_closure
+    );
+}
+
+fn overlay(gray: &GrayImage, report: &PlanReport, gripper: &Gripper) -> RgbImage {
+    let mut img = RgbImage::from_fn(gray.width(), gray.height(), |x, y| {
+        let g = gray.get_pixel(x, y)[0] / 2 + 64;
+        Rgb([g, g, g])
+    });
+    let f = |p: (f64, f64)| (p.0 as f32, p.1 as f32);
+    for s in &report.samples {
+        let colour = match s.rejection {
+            Some(Rejection::Curvature) => Rgb([150, 150, 150]),
+            Some(Rejection::TooWide | Rejection::TooNarrow) => Rgb([255, 160, 0]),
+            Some(Rejection::Collision | Rejection::NoOpposite) => Rgb([230, 40, 40]),
+            None => Rgb([60, 200, 60]),
+        };
+        if let Some(p2) = s.p2 {
+            draw_line_segment_mut(&mut img, f(s.p1), f(p2), colour);
+        }
+        draw_filled_circle_mut(&mut img, (s.p1.0 as i32, s.p1.1 as i32), 1, colour);
+    }
+    if let Some(g) = report.grasp {
+        let blue = Rgb([40, 90, 255]);
+        for o in [-1.0f32, 0.0, 1.0] {
+            let n = (-(g.angle.sin() as f32) * o, g.angle.cos() as f32 * o);
+            draw_line_segment_mut(
+                &mut img,
+                (g.p1.0 as f32 + n.0, g.p1.1 as f32 + n.1),
+                (g.p2.0 as f32 + n.0, g.p2.1 as f32 + n.1),
+                blue,
+            );
+        }
+        // The open fingers: F × D rectangles at M/2..M/2 + D from the centre.
+        let (a, b) = (
+            (g.angle.cos(), g.angle.sin()),
+            (-g.angle.sin(), g.angle.cos()),
+        );
+        for side in [1.0, -1.0] {
+            let (s0, s1) = (
+                gripper.max_opening / 2.0,
+                gripper.max_opening / 2.0 + gripper.finger_depth,
+            );
+            let t = gripper.finger_width / 2.0;
+            let corner = |s: f64, t: f64| {
+                (
+                    (g.center.0 + side * s * a.0 + t * b.0) as f32,
+                    (g.center.1 + side * s * a.1 + t * b.1) as f32,
+                )
+            };
+            let c = [corner(s0, -t), corner(s1, -t), corner(s1, t), corner(s0, t)];
+            for i in 0..4 {
+                draw_line_segment_mut(&mut img, c[i], c[(i + 1) % 4], Rgb([255, 255, 0]));
+            }
+        }
+    }
+    img
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("grasp: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

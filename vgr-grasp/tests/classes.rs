@@ -228,3 +228,35 @@ fn the_independent_check_catches_a_grasp_into_the_brace_corner() {
     };
     check_grasp(&img, &good, &gripper, &config).expect("free grasp");
 }
+
+#[cfg(feature = "serde")]
+#[test]
+fn report_and_config_round_trip_through_json() {
+    let gripper = Gripper::new(5.0, 130.0, 16.0, 12.0);
+    let mask = shapes::merged_ellipses(FRAME);
+    let (_, report) = plan(&mask, &gripper, &PlannerConfig::default());
+    let json = serde_json::to_string(&report).expect("serialise");
+    let back: PlanReport = serde_json::from_str(&json).expect("deserialise");
+    // serde_json's default float parsing may miss the last bit.
+    let (a, b) = (back.grasp.expect("grasp"), report.grasp.expect("grasp"));
+    assert!((a.cost - b.cost).abs() < 1e-12 && a.p1 == b.p1 && a.p2 == b.p2);
+    assert_eq!(back.ranked.len(), report.ranked.len());
+    assert_eq!(back.samples.len(), report.samples.len());
+    for (x, y) in back.levels.iter().zip(&report.levels) {
+        assert_eq!(
+            (x.level, x.candidates, x.rejections),
+            (y.level, y.candidates, y.rejections)
+        );
+    }
+    let config: PlannerConfig = serde_json::from_str(r#"{"accept_cost": 0.5}"#).expect("partial");
+    assert_eq!(
+        config,
+        PlannerConfig {
+            accept_cost: 0.5,
+            ..PlannerConfig::default()
+        }
+    );
+    let g: Gripper =
+        serde_json::from_str(&serde_json::to_string(&gripper).expect("ser")).expect("de");
+    assert_eq!(g, gripper);
+}

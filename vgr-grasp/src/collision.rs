@@ -35,14 +35,22 @@ pub(crate) fn swept_part_pixels(
     let a = (dx / width, dy / width);
     let b = (-a.1, a.0);
     let c = ((p1.0 + p2.0) / 2.0, (p1.1 + p2.1) / 2.0);
+    // The centre lies inside the image, so nothing beyond the image diagonal
+    // from it is on the image: clip there (an enormous gripper would
+    // otherwise sample millions of off-image points).
+    let diagonal = f64::from(raster.width).hypot(f64::from(raster.height)) + 1.0;
     let s_from = width / 2.0 + CONTACT_CLEARANCE;
-    let s_to = gripper.max_opening.max(width) / 2.0 + gripper.finger_depth;
+    let s_to = (gripper.max_opening.max(width) / 2.0 + gripper.finger_depth).min(diagonal);
+    if s_to <= s_from {
+        return 0;
+    }
     // Sample centres at near-unit spacing, all strictly inside the region.
     let s_steps = (s_to - s_from).round().max(1.0);
-    let s_step = (s_to - s_from).max(0.0) / s_steps;
-    let t_steps = gripper.finger_width.round().max(1.0);
-    let t_step = gripper.finger_width / t_steps;
-    let half_t = gripper.finger_width / 2.0;
+    let s_step = (s_to - s_from) / s_steps;
+    let finger_width = gripper.finger_width.min(2.0 * diagonal);
+    let t_steps = finger_width.round().max(1.0);
+    let t_step = finger_width / t_steps;
+    let half_t = finger_width / 2.0;
     let fixed = |v: f64| (v * FIXED_ONE) as i64;
     let mut count = 0u32;
     for side in [1.0, -1.0] {

@@ -8,8 +8,41 @@
 //! quality reference). Both take a [`Gripper`] measured in image pixels and a
 //! [`PlannerConfig`], and return a [`PlanReport`].
 //!
-//! Conventions: image coordinates, u right and v down, pixel centres at
-//! integer coordinates; angles in radians. See [`Grasp::angle`].
+//! # Conventions
+//!
+//! - Image coordinates: u right, v down, px, pixel centres at integer
+//!   coordinates (as `vgr_vision` centroids). Angles in radians.
+//! - [`Grasp::p1`] is the sampled contact, [`Grasp::p2`] the one found
+//!   opposite it; [`Grasp::width`] is the distance between the two contact
+//!   pixel centres; [`Grasp::angle`] is the direction p1→p2,
+//!   `atan2(v2 − v1, u2 − u1)`, folded modulo π into `[−π/2, π/2)`; the tool
+//!   goes to [`Grasp::center`].
+//! - The gripper opens fully (`max_opening`) before it descends; each finger
+//!   is a `finger_width × finger_depth` rectangle aligned with the grasp axis.
+//!   A grasp collides when more than `collision_tolerance` part pixels lie
+//!   under the two fingers at the open jaw or in the bands they sweep while
+//!   closing onto their contacts.
+//! - [`PlanReport::ranked`] lists the acceptable grasps best first: when the
+//!   first fails on the robot, retry with the next.
+//!
+//! # Algorithm (and what the thesis leaves open)
+//!
+//! 1. Quadtree (§5.3) rooted at the part's bounding box; level `L` is a
+//!    `2^(L+1)`-a-side grid, windows without boundary are dropped (never a
+//!    window with boundary, so no boundary pixel is lost), and each kept
+//!    window samples the boundary pixel nearest its centre on its vertical and
+//!    on its horizontal midline: at most 32, 128, 512, 2048, 8192 points at
+//!    levels 1..5 (Table 6).
+//! 2. Node evaluation (§5.4) in the pseudocode's order, each step able to
+//!    reject: curvature (circular standard deviation of the doubled normal
+//!    angles in the window, so 0 and π agree), opposite contact, width,
+//!    parallelism and centre distance, cost; the collision check runs last,
+//!    only on candidates that would become the best or a ranked retry.
+//! 3. Opposite contact (§5.4.1.1): binary search along the inward normal for
+//!    an inside→outside transition, then a check that the line does not leave
+//!    the part before it (Fig. 15), continuing from the first gap: the result
+//!    is exactly the first exit a pixel-by-pixel walk finds.
+//! 4. Early stop (§5.2) after the first level with an acceptable grasp.
 //!
 //! Pure: no files, clocks, threads or printing.
 

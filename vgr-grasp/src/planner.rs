@@ -53,9 +53,12 @@ use crate::report::{Grasp, LevelStats, PlanReport, Rejection, Rejections, Sample
 /// let gripper = Gripper::new(5.0, 35.0, 6.0, 6.0);
 /// let report = plan_grasp(&image, (39.5, 29.5), &gripper, &PlannerConfig::default())?;
 /// let grasp = report.grasp.expect("the bar is graspable across its width");
-/// // Only the 23-px short way fits in a 35-px jaw.
+/// // Only the 23-px short way fits in a 35-px jaw: a vertical line, whose
+/// // angle folds to −π/2.
 /// assert!((grasp.width - 23.0).abs() < 1.0);
-/// assert!(grasp.angle.abs() > 1.5 || grasp.angle < -1.5);
+/// assert!((grasp.angle + std::f64::consts::FRAC_PI_2).abs() < 0.05);
+/// // The retries for the sorting cell, best first.
+/// assert_eq!(report.ranked.first(), report.grasp.as_ref());
 /// # Ok::<(), vgr_grasp::GraspError>(())
 /// ```
 pub fn plan_grasp(

@@ -115,6 +115,16 @@ fn a_part_wider_than_the_gripper_everywhere_says_so() {
     assert_eq!(report.levels.len(), 5);
 }
 
+#[test]
+fn an_enormous_gripper_is_handled_quickly() {
+    // Finger footprints far beyond the frame are clipped to it.
+    let img = shell(&shapes::circle((120, 90), (60, 45), 30));
+    let huge = Gripper::new(0.0, 16000.0, 16000.0, 16000.0);
+    let report = plan_grasp(&img, (60.0, 45.0), &huge, &PlannerConfig::default()).expect("valid");
+    let g = report.grasp.expect("a disc fits a huge jaw");
+    assert!((g.width - 60.0).abs() <= 2.0);
+}
+
 /// A random part: a few overlapping ellipses and rectangles.
 fn random_mask(size: (u32, u32), parts: &[(i32, i32, i32, i32, bool)]) -> GrayImage {
     let mut img = GrayImage::new(size.0, size.1);

@@ -38,9 +38,9 @@ pub(crate) struct BoundarySet {
 }
 
 impl BoundarySet {
-    /// One pass over the image, eight bytes at a time: a word that is all
-    /// background or all interior (most of the frame) is skipped with one
-    /// compare, and only the rest is looked at byte by byte.
+    /// One pass over the image, 32 bytes at a time: a block that is all
+    /// background or all interior (most of the frame) is skipped with two
+    /// word compares, and only the rest is looked at byte by byte.
     pub fn collect(raster: &Raster<'_>) -> Option<Self> {
         let mut pixels = Vec::new();
         let (mut left, mut top, mut right, mut bottom) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
@@ -55,15 +55,20 @@ impl BoundarySet {
         };
         for y in 0..raster.height {
             let row = raster.row(y);
-            let words = row.chunks_exact(8);
-            let tail_start = row.len() - words.remainder().len();
-            for (c, word) in words.enumerate() {
-                let w = u64::from_le_bytes(word.try_into().unwrap_or([0; 8]));
-                if w == 0 || w == u64::MAX {
+            let blocks = row.chunks_exact(32);
+            let tail_start = row.len() - blocks.remainder().len();
+            for (c, block) in blocks.enumerate() {
+                let word = |i: usize| {
+                    let mut b = [0u8; 8];
+                    b.copy_from_slice(&block[8 * i..8 * i + 8]);
+                    u64::from_le_bytes(b)
+                };
+                let (w0, w1, w2, w3) = (word(0), word(1), word(2), word(3));
+                if (w0 | w1 | w2 | w3) == 0 || (w0 & w1 & w2 & w3) == u64::MAX {
                     continue;
                 }
-                for (i, &g) in word.iter().enumerate() {
-                    visit((c * 8 + i) as i32, y, g);
+                for (i, &g) in block.iter().enumerate() {
+                    visit((c * 32 + i) as i32, y, g);
                 }
             }
             for (i, &g) in row[tail_start..].iter().enumerate() {

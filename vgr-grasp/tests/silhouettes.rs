@@ -124,7 +124,24 @@ fn every_silhouette_gets_an_acceptable_grasp_or_none_exists() {
                 );
                 ratios.push(ratio);
             }
-            (None, None) => eprintln!("{name:22} no acceptable grasp; {:?}", quick.rejections()),
+            (None, None) => {
+                // The reasons agree: whatever stopped the sampled candidates
+                // beyond curvature also stops the reference's.
+                let (q, f) = (quick.rejections(), full.rejections());
+                let beyond_curvature = [
+                    (q.too_wide, f.too_wide),
+                    (q.too_narrow, f.too_narrow),
+                    (q.collision, f.collision),
+                    (q.no_opposite, f.no_opposite),
+                ];
+                let (top, _) = beyond_curvature
+                    .iter()
+                    .enumerate()
+                    .max_by_key(|(_, (n, _))| *n)
+                    .expect("four reasons");
+                assert!(beyond_curvature[top].1 > 0, "{name}: {q:?} vs {f:?}");
+                eprintln!("{name:22} no acceptable grasp; quadtree {q:?}; exhaustive {f:?}");
+            }
             (None, Some(f)) => panic!(
                 "{name}: quadtree found nothing but exhaustive has {f:?}; {:?}",
                 quick.levels

@@ -173,7 +173,9 @@ pub struct PlanReport {
     /// Acceptable, collision-free grasps, best first, at most
     /// `PlannerConfig::max_ranked`, with near-duplicates (both contacts within
     /// 2 px of a better one's) left out: the next entries are the retries when
-    /// the first grasp fails. `ranked[0]` is `grasp`.
+    /// the first grasp fails. `ranked[0]` is `grasp`. With early stop only the
+    /// levels evaluated contribute (often one or two entries); plan with
+    /// `early_stop: false` when more alternatives are wanted.
     pub ranked: Vec<Grasp>,
     /// The lowest-cost collision-free grasp even if it is not acceptable (for
     /// diagnosis); equals `grasp` when that is `Some`.

@@ -21,7 +21,8 @@
 //!   is a `finger_width × finger_depth` rectangle aligned with the grasp axis.
 //!   A grasp collides when more than `collision_tolerance` part pixels lie
 //!   under the two fingers at the open jaw or in the bands they sweep while
-//!   closing onto their contacts.
+//!   closing onto their contacts. Off the image counts as free space (a part
+//!   clipped by the frame edge is for the vision step to refuse).
 //! - [`PlanReport::ranked`] lists the acceptable grasps best first: when the
 //!   first fails on the robot, retry with the next.
 //!

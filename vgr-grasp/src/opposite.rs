@@ -50,6 +50,21 @@ impl Ray {
         }
     }
 
+    /// The first `k` in `1..=last` whose sample is background, stepping the
+    /// fixed-point position incrementally (the same integers as [`Ray::at`]).
+    #[inline]
+    pub fn first_background(&self, raster: &Raster<'_>, last: i32) -> Option<i32> {
+        let (mut x, mut y) = (self.x + self.dx + HALF, self.y + self.dy + HALF);
+        for k in 1..=last {
+            if !raster.is_part((x >> 16) as i32, (y >> 16) as i32) {
+                return Some(k);
+            }
+            x += self.dx;
+            y += self.dy;
+        }
+        None
+    }
+
     /// Sample `k` (k = 0 is the start pixel).
     #[inline]
     pub fn at(&self, k: i32) -> (i32, i32) {
@@ -111,7 +126,7 @@ pub(crate) fn find_opposite(
     }
     // `lo` is part, `hi` background. Check the samples between the start and
     // the transition (up to the limit) for an earlier exit.
-    match (1..=lo.min(limit)).find(|&k| !part(k)) {
+    match ray.first_background(raster, lo.min(limit)) {
         // Perturb and continue from the first gap `k`: every sample before it
         // is part, so a search on [0, k] ends at once at k − 1.
         Some(k) => Opposite::Contact(ray.at(k - 1)),

@@ -117,7 +117,9 @@ impl AxialSum {
             return 0.0;
         }
         let r = (self.resultant() / f64::from(self.n)).clamp(1e-9, 1.0);
-        (-2.0 * r.ln()).sqrt() / 2.0
+        // At R = 1, −2·ln R is −0.0, whose sqrt would print as "-0.000".
+        let v = -2.0 * r.ln();
+        if v > 0.0 { v.sqrt() / 2.0 } else { 0.0 }
     }
 
     /// Length of the doubled-angle resultant (plain sqrt: `hypot` is a slow
@@ -162,6 +164,10 @@ mod tests {
             s.add(&t, 254);
         }
         assert!(s.std_dev() < 0.01, "{}", s.std_dev());
+        let mut line = AxialSum::default();
+        line.add(&t, 77);
+        line.add(&t, 77);
+        assert!(line.std_dev().is_sign_positive() && line.std_dev() < 1e-6);
         let m = s.mean().expect("mean");
         assert!(m.min(std::f64::consts::PI - m) < 0.01, "{m}");
         // Uniform over two bins π/2 apart: a corner, huge spread.

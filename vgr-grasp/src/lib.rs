@@ -50,6 +50,7 @@
 mod collision;
 mod config;
 mod error;
+mod evaluate;
 mod gripper;
 mod opposite;
 mod planner;

@@ -90,6 +90,9 @@ fn run() -> Result<(), String> {
         },
     )
     .map_err(|e| format!("no target: {e}"))?;
+    if target.blob.touches_border {
+        eprintln!("warning: the target touches the image border: it may be clipped");
+    }
     let mask = target.mask(&gray).map_err(|e| e.to_string())?;
     let shell = boundary_image(&mask, &ShellParams::default()).map_err(|e| e.to_string())?;
     let b = target.blob.bbox;

@@ -201,26 +201,10 @@ fn overlay(gray: &GrayImage, report: &PlanReport, gripper: &Gripper) -> RgbImage
                 blue,
             );
         }
-        // The open fingers: F × D rectangles at M/2..M/2 + D from the centre.
-        let (a, b) = (
-            (g.angle.cos(), g.angle.sin()),
-            (-g.angle.sin(), g.angle.cos()),
-        );
-        for side in [1.0, -1.0] {
-            let (s0, s1) = (
-                gripper.max_opening / 2.0,
-                gripper.max_opening / 2.0 + gripper.finger_depth,
-            );
-            let t = gripper.finger_width / 2.0;
-            let corner = |s: f64, t: f64| {
-                (
-                    (g.center.0 + side * s * a.0 + t * b.0) as f32,
-                    (g.center.1 + side * s * a.1 + t * b.1) as f32,
-                )
-            };
-            let c = [corner(s0, -t), corner(s1, -t), corner(s1, t), corner(s0, t)];
+        // The open fingers' footprints.
+        for c in g.finger_footprints(gripper) {
             for i in 0..4 {
-                draw_line_segment_mut(&mut img, c[i], c[(i + 1) % 4], Rgb([255, 255, 0]));
+                draw_line_segment_mut(&mut img, f(c[i]), f(c[(i + 1) % 4]), Rgb([255, 255, 0]));
             }
         }
     }

@@ -37,6 +37,50 @@ pub struct Grasp {
     pub force_closure: bool,
 }
 
+impl Grasp {
+    /// The two fingers' footprints at the open jaw, as the collision check
+    /// places them: for each finger (first on p1's side) the corners of its
+    /// `finger_width × finger_depth` rectangle, from `max_opening/2` to
+    /// `max_opening/2 + finger_depth` from the centre along the grasp axis, in
+    /// (u, v) px. For drawing, or for a simulator's gripper geometry.
+    ///
+    /// ```
+    /// use vgr_grasp::{Grasp, Gripper};
+    /// let g = Grasp {
+    ///     p1: (10.0, 50.0), p2: (30.0, 50.0), center: (20.0, 50.0), angle: 0.0,
+    ///     width: 20.0, cost: 0.0, curvature: 0.0, parallelism: 0.0,
+    ///     center_distance: 0.0, level: 1, force_closure: true,
+    /// };
+    /// let [left, right] = g.finger_footprints(&Gripper::new(2.0, 40.0, 6.0, 5.0));
+    /// assert_eq!(left[0], (-5.0, 47.0));
+    /// assert_eq!(right[2], (45.0, 53.0));
+    /// ```
+    pub fn finger_footprints(&self, gripper: &crate::Gripper) -> [[(f64, f64); 4]; 2] {
+        let (mut ux, mut uy) = (self.p2.0 - self.p1.0, self.p2.1 - self.p1.1);
+        let len = (ux * ux + uy * uy).sqrt();
+        if len > 0.0 {
+            (ux, uy) = (ux / len, uy / len);
+        } else {
+            (ux, uy) = (self.angle.cos(), self.angle.sin());
+        }
+        let (s0, s1) = (
+            gripper.max_opening / 2.0,
+            gripper.max_opening / 2.0 + gripper.finger_depth,
+        );
+        let t = gripper.finger_width / 2.0;
+        let at = |s: f64, t: f64| {
+            (
+                self.center.0 + s * ux - t * uy,
+                self.center.1 + s * uy + t * ux,
+            )
+        };
+        [
+            [at(-s1, -t), at(-s0, -t), at(-s0, t), at(-s1, t)],
+            [at(s0, -t), at(s1, -t), at(s1, t), at(s0, t)],
+        ]
+    }
+}
+
 /// Why a candidate was dropped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -260,3 +260,24 @@ fn report_and_config_round_trip_through_json() {
         serde_json::from_str(&serde_json::to_string(&gripper).expect("ser")).expect("de");
     assert_eq!(g, gripper);
 }
+
+#[test]
+fn finger_footprints_lie_off_the_part_for_returned_grasps() {
+    let gripper = Gripper::new(5.0, 120.0, 20.0, 15.0);
+    let mask = shapes::l_brace(FRAME, (200.0, 400.0), 260.0, 70.0);
+    let (img, report) = plan(&mask, &gripper, &PlannerConfig::default());
+    let g = report.grasp.expect("graspable");
+    for rect in g.finger_footprints(&gripper) {
+        // Opposite corners are finger_depth × finger_width apart.
+        let diag = ((rect[0].0 - rect[2].0).powi(2) + (rect[0].1 - rect[2].1).powi(2)).sqrt();
+        assert!((diag - 15.0f64.hypot(20.0)).abs() < 1e-9);
+        // The centre of each footprint is off the part.
+        let cx = rect.iter().map(|p| p.0).sum::<f64>() / 4.0;
+        let cy = rect.iter().map(|p| p.1).sum::<f64>() / 4.0;
+        let on_image = cx >= 0.0 && cy >= 0.0;
+        assert!(
+            !on_image || !img.is_part(cx.round() as u32, cy.round() as u32),
+            "{rect:?}"
+        );
+    }
+}

@@ -45,6 +45,19 @@
 //!    is exactly the first exit a pixel-by-pixel walk finds.
 //! 4. Early stop (§5.2) after the first level with an acceptable grasp.
 //!
+//! Where the thesis is open or garbled, this crate decided:
+//! - the cost's scales (Eq. 29 gives only "a cost of 1 is marginal"):
+//!   curvature over `max_curvature`, parallelism over the friction-cone
+//!   half-angle `atan μ`, centre distance over half the part's bounding-box
+//!   diagonal; weights 1.0 > 0.6 > 0.3 in the thesis' order of importance;
+//! - the "5 % occupancy" window rule is off by default (`min_occupancy` 0):
+//!   with a one-pixel boundary it would drop most coarse windows;
+//! - one sample per midline (the crossing nearest the window centre), so a
+//!   level never exceeds Table 6's counts;
+//! - the contact normal is the axial mean of the 3×3 boundary neighbourhood;
+//! - the exhaustive reference takes each pixel's curvature from its
+//!   `max_level` window.
+//!
 //! Pure: no files, clocks, threads or printing.
 
 mod collision;

@@ -259,3 +259,26 @@ impl PlanReport {
         self.ranked.get(n)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dominant_reason_is_the_most_frequent_with_ties_to_the_earlier() {
+        let mut r = Rejections::default();
+        assert_eq!(r.dominant(), None);
+        for why in [Rejection::Collision, Rejection::TooWide, Rejection::Collision] {
+            r.add(why);
+        }
+        assert_eq!(r.dominant(), Some(Rejection::Collision));
+        r.add(Rejection::TooWide);
+        // 2 and 2: TooWide comes first in the enum.
+        assert_eq!(r.dominant(), Some(Rejection::TooWide));
+        assert_eq!((r.width(), r.total()), (2, 4));
+        let mut sum = Rejections::default();
+        sum.merge(&r);
+        sum.merge(&r);
+        assert_eq!(sum.collision, 4);
+    }
+}

@@ -1,0 +1,299 @@
+//! The planner: quadtree levels (§5.3), candidates evaluated per level
+//! (`evaluate`), collision checks in cost order, early stop (§5.2), and the
+//! exhaustive reference that evaluates every boundary pixel the same way.
+
+use vgr_vision::BoundaryImage;
+
+use crate::collision::swept_part_pixels;
+use crate::config::PlannerConfig;
+use crate::error::GraspError;
+use crate::evaluate::{Context, features, to_f64};
+use crate::gripper::Gripper;
+use crate::quadtree::{Level, Window, midline_samples};
+use crate::report::{Grasp, LevelStats, PlanReport, Rejection, Rejections, Sample};
+
+/// Plans a two-finger grasp on `image` (thesis §5).
+///
+/// `centroid` is the part's centre of area (u, v) px, e.g. the blob centroid
+/// from `vgr_vision`. The planner expands a quadtree over the part level by
+/// level; at each level every kept window's midline crossings are evaluated
+/// (curvature, centre distance, opposite contact, parallelism, width, cost, and
+/// for a candidate that could enter the result the collision check). With
+/// `early_stop` it returns after the first level whose best grasp costs at
+/// most `accept_cost`.
+///
+/// Errors only for bad input (invalid gripper or config, non-finite centroid,
+/// an image under 3×3, no boundary pixel). Finding no acceptable grasp is not
+/// an error: the report has `grasp: None` and says why in its rejection counts.
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// use vgr_grasp::{Gripper, PlannerConfig, plan_grasp};
+/// use vgr_vision::{BoundaryImage, encode_orientation};
+///
+/// // A 40×24 bar: top/bottom edges have vertical normals, left/right
+/// // horizontal ones.
+/// let mut img = GrayImage::new(80, 60);
+/// for y in 18..42u32 {
+///     for x in 20..60u32 {
+///         let g = if y == 18 || y == 41 {
+///             encode_orientation(std::f32::consts::FRAC_PI_2)
+///         } else if x == 20 || x == 59 {
+///             encode_orientation(0.0)
+///         } else {
+///             255
+///         };
+///         img.put_pixel(x, y, Luma([g]));
+///     }
+/// }
+/// let image = BoundaryImage::from_encoded(img);
+/// let gripper = Gripper::new(5.0, 35.0, 6.0, 6.0);
+/// let report = plan_grasp(&image, (39.5, 29.5), &gripper, &PlannerConfig::default())?;
+/// let grasp = report.grasp.expect("the bar is graspable across its width");
+/// // Only the 23-px short way fits in a 35-px jaw: a vertical line, whose
+/// // angle folds to −π/2.
+/// assert!((grasp.width - 23.0).abs() < 1.0);
+/// assert!((grasp.angle + std::f64::consts::FRAC_PI_2).abs() < 0.05);
+/// // The retries for the sorting cell, best first.
+/// assert_eq!(report.ranked.first(), report.grasp.as_ref());
+/// # Ok::<(), vgr_grasp::GraspError>(())
+/// ```
+pub fn plan_grasp(
+    image: &BoundaryImage,
+    centroid: (f64, f64),
+    gripper: &Gripper,
+    config: &PlannerConfig,
+) -> Result<PlanReport, GraspError> {
+    let ctx = Context::new(image, centroid, gripper, config)?;
+    let mut run = Run::new(config);
+    let mut parent: Option<Level> = None;
+    for level in 1..=config.max_level {
+        let lv = Level::build(
+            &ctx.set,
+            &ctx.table,
+            level,
+            config.min_occupancy,
+            parent.as_ref(),
+        );
+        let mut stats = LevelStats {
+            level,
+            windows: lv.examined(parent.as_ref()),
+            boundary_windows: 0,
+            candidates: 0,
+            rejections: Rejections::default(),
+            best_cost: None,
+        };
+        for w in lv.windows() {
+            stats.boundary_windows += 1;
+            for p in midline_samples(&ctx.raster, &w).into_iter().flatten() {
+                stats.candidates += 1;
+                if let Some(why) = run.evaluate(&ctx, p, &w, level) {
+                    stats.rejections.add(why);
+                }
+            }
+        }
+        run.resolve(&ctx, &mut stats);
+        run.levels.push(stats);
+        if config.early_stop && run.has_acceptable() {
+            break;
+        }
+        parent = Some(lv);
+    }
+    Ok(run.finish())
+}
+
+/// The quality reference: evaluates every boundary pixel as the first contact,
+/// with the same features, checks and cost as [`plan_grasp`], the curvature
+/// taken from the pixel's window at `max_level`. The report has one
+/// [`LevelStats`] entry (level `max_level`); `early_stop` is ignored.
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// use vgr_grasp::{Gripper, PlannerConfig, plan_exhaustive, plan_grasp};
+/// use vgr_vision::{BoundaryImage, encode_orientation};
+///
+/// let mut img = GrayImage::new(64, 64);
+/// for y in 12..52u32 {
+///     for x in 12..52u32 {
+///         let g = if y == 12 || y == 51 {
+///             encode_orientation(std::f32::consts::FRAC_PI_2)
+///         } else if x == 12 || x == 51 {
+///             encode_orientation(0.0)
+///         } else {
+///             255
+///         };
+///         img.put_pixel(x, y, Luma([g]));
+///     }
+/// }
+/// let image = BoundaryImage::from_encoded(img);
+/// let gripper = Gripper::new(5.0, 50.0, 6.0, 6.0);
+/// let config = PlannerConfig::default();
+/// let best = plan_exhaustive(&image, (31.5, 31.5), &gripper, &config)?;
+/// let quick = plan_grasp(&image, (31.5, 31.5), &gripper, &config)?;
+/// // The reference is never worse than the sampled plan.
+/// assert!(best.grasp.unwrap().cost <= quick.grasp.unwrap().cost + 1e-12);
+/// # Ok::<(), vgr_grasp::GraspError>(())
+/// ```
+pub fn plan_exhaustive(
+    image: &BoundaryImage,
+    centroid: (f64, f64),
+    gripper: &Gripper,
+    config: &PlannerConfig,
+) -> Result<PlanReport, GraspError> {
+    let ctx = Context::new(image, centroid, gripper, config)?;
+    let mut run = Run::new(config);
+    // The finest level's windows, kept or not (every pixel is evaluated).
+    let finest = Level::build(&ctx.set, &ctx.table, config.max_level, 0.0, None);
+    let mut stats = LevelStats {
+        level: config.max_level,
+        windows: (finest.n * finest.n) as usize,
+        boundary_windows: finest.windows().count(),
+        candidates: 0,
+        rejections: Rejections::default(),
+        best_cost: None,
+    };
+    for p in &ctx.set.pixels {
+        let w = finest.window_of(&ctx.set, p.x, p.y);
+        stats.candidates += 1;
+        if let Some(why) = run.evaluate(&ctx, (p.x, p.y), &w, config.max_level) {
+            stats.rejections.add(why);
+        }
+    }
+    run.resolve(&ctx, &mut stats);
+    run.levels.push(stats);
+    Ok(run.finish())
+}
+
+/// The mutable state of a plan: best grasp, ranked list, samples, stats.
+struct Run {
+    best: Option<Grasp>,
+    ranked: Vec<Grasp>,
+    samples: Vec<Sample>,
+    levels: Vec<LevelStats>,
+    /// Candidates of the current level that passed every check but the
+    /// collision one, with their sample index.
+    pending: Vec<(Grasp, usize)>,
+    accept_cost: f64,
+    max_ranked: usize,
+    record: bool,
+}
+
+impl Run {
+    fn new(config: &PlannerConfig) -> Self {
+        Self {
+            best: None,
+            ranked: Vec::new(),
+            samples: Vec::new(),
+            levels: Vec::new(),
+            pending: Vec::new(),
+            accept_cost: config.accept_cost,
+            max_ranked: config.max_ranked,
+            record: config.record_samples,
+        }
+    }
+
+    fn has_acceptable(&self) -> bool {
+        !self.ranked.is_empty()
+    }
+
+    fn finish(self) -> PlanReport {
+        PlanReport {
+            grasp: self.ranked.first().copied(),
+            ranked: self.ranked,
+            best: self.best,
+            levels: self.levels,
+            samples: self.samples,
+        }
+    }
+
+    /// Evaluates the candidate contact `p` of window `w` (§5.4) up to the
+    /// collision check, returning the rejection if any; a candidate that
+    /// passes is queued for [`Run::resolve`].
+    fn evaluate(
+        &mut self,
+        ctx: &Context<'_>,
+        p: (i32, i32),
+        w: &Window,
+        level: u8,
+    ) -> Option<Rejection> {
+        let (outcome, p2) = match features(ctx, p, w, level) {
+            Ok(grasp) => {
+                self.pending.push((grasp, self.samples.len()));
+                (None, Some(grasp.p2))
+            }
+            Err((why, p2)) => (Some(why), p2.map(to_f64)),
+        };
+        if self.record {
+            self.samples.push(Sample {
+                p1: to_f64(p),
+                p2,
+                level,
+                cost: self
+                    .pending
+                    .last()
+                    .filter(|_| outcome.is_none())
+                    .map(|g| g.0.cost),
+                rejection: outcome,
+            });
+        }
+        outcome
+    }
+
+    /// The collision check (§5.5) of the level's queued candidates, cheapest
+    /// first, on each one that would become the best or enter the ranked list
+    /// — the thesis checks "only a new best", and visiting in cost order
+    /// gives the same winner (the lowest-cost collision-free candidate, ties
+    /// to the earliest sampled) with the fewest checks.
+    fn resolve(&mut self, ctx: &Context<'_>, stats: &mut LevelStats) {
+        let mut pending = std::mem::take(&mut self.pending);
+        pending.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
+        for (grasp, sample) in pending.drain(..) {
+            let cost = grasp.cost;
+            let improves_best = self.best.is_none_or(|g| cost < g.cost);
+            let enters_ranked = cost <= self.accept_cost
+                && (self.ranked.len() < self.max_ranked
+                    || self.ranked.last().is_some_and(|g| cost < g.cost));
+            if !(improves_best || enters_ranked) {
+                // Costs only grow from here and the bars only tighten.
+                break;
+            }
+            let tolerance = ctx.config.collision_tolerance;
+            if swept_part_pixels(&ctx.raster, grasp.p1, grasp.p2, &ctx.gripper, tolerance)
+                > tolerance
+            {
+                stats.rejections.add(Rejection::Collision);
+                if let Some(s) = self.samples.get_mut(sample).filter(|_| self.record) {
+                    s.rejection = Some(Rejection::Collision);
+                }
+                continue;
+            }
+            if improves_best {
+                self.best = Some(grasp);
+            }
+            if enters_ranked {
+                self.insert_ranked(grasp);
+            }
+        }
+        self.pending = pending;
+        stats.best_cost = self.best.map(|g| g.cost);
+    }
+
+    /// Inserts in cost order (stable: equal costs keep discovery order),
+    /// dropping near-duplicates of a better entry and trimming to size.
+    fn insert_ranked(&mut self, g: Grasp) {
+        let same = |h: &Grasp| {
+            let near =
+                |p: (f64, f64), q: (f64, f64)| (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2) <= 4.0;
+            (near(g.p1, h.p1) && near(g.p2, h.p2)) || (near(g.p1, h.p2) && near(g.p2, h.p1))
+        };
+        if let Some(i) = self.ranked.iter().position(same) {
+            if self.ranked[i].cost <= g.cost {
+                return;
+            }
+            self.ranked.remove(i);
+        }
+        let at = self.ranked.partition_point(|h| h.cost <= g.cost);
+        self.ranked.insert(at, g);
+        self.ranked.truncate(self.max_ranked);
+    }
+}

@@ -1,3 +1,73 @@
 //! A simulated vision-guided robot cell implementing the `vgr-hal` traits:
 //! an eye-in-hand camera, a side camera, a 4-DOF arm, a parallel-jaw gripper,
-//! a table scene and the thesis' parts library.
+//! a table scene and the thesis' parts library. Every vgr test and example
+//! runs on it.
+//!
+//! # Building a cell
+//!
+//! [`SimCell::new`] takes a [`SimConfig`] (every parameter with a documented
+//! default; [`SimConfig::ideal`] removes noise, perturbations and arm error
+//! for tests) and a seed. [`SimCell::eye_camera`], [`SimCell::side_camera`],
+//! [`SimCell::arm`] and [`SimCell::gripper`] hand out devices implementing
+//! [`vgr_hal::Camera`], [`vgr_hal::Arm`] and [`vgr_hal::Gripper`]; they share
+//! one world behind an `Arc<Mutex<_>>`, so a cell loop holds all four at
+//! once and each can be borrowed `&mut` independently.
+//!
+//! # Frames and units
+//!
+//! Those of `vgr-kinematics`: world mm, z up, table top at z = 0, a
+//! [`vgr_kinematics::WorldPose`] is the tool point (centre between the
+//! fingertips) and θ about world z; the grasp axis is the tool's x axis.
+//!
+//! # The scene
+//!
+//! A part ([`Part`]) is an extruded outline ([`Outline`]: a polygon with
+//! holes, curves as dense polygons) with a height, a gray level and a
+//! ground-truth [`PartClass`]; its pose ([`PartPose`]) is that of its area
+//! centroid. [`LibraryPart`] builds the thesis' targets. Bins are openings
+//! in the table: a part released over one falls in and leaves the scene.
+//!
+//! # What the devices do
+//!
+//! * **Eye-in-hand camera**: the kinematics crate's pinhole model with the
+//!   cell's TRUE (perturbed) parameters, rendering at the arm's true pose:
+//!   the table with a world-fixed lighting gradient, each part as the prism
+//!   it is (walls in a darker shade, top face in its gray), area-coverage
+//!   anti-aliasing, seeded sensor noise.
+//! * **Side camera**: the kinematics crate's `SideCamera`, bright gripper
+//!   (fingers plus a body that leaves the image at the top) and bright part
+//!   silhouettes on a dark background; the table top is dark too.
+//! * **Arm**: workspace limits ([`SimError::OutOfWorkspace`], no motion),
+//!   systematic scale and offset error plus seeded noise in where it really
+//!   goes; `pose()` reports the encoder (commanded) pose.
+//! * **Gripper**: outcome from geometry and friction (see [`grasp`]).
+//! * **Clock**: simulated; each move, frame and gripper action advances it
+//!   ([`SimCell::time`], frame timestamps).
+//!
+//! # Faults
+//!
+//! [`Faults`] (in [`SimConfig::faults`] or [`SimCell::set_faults`]):
+//! dropped frames (`capture` → [`SimError::Timeout`]), noise bursts, a part
+//! that vanishes, an occluder in the eye view, an arm fault at a chosen move
+//! ([`SimError::Fault`]), the part nudged during the approach.
+
+mod cell;
+mod config;
+mod error;
+mod geometry;
+pub mod grasp;
+mod parts;
+mod raster;
+mod render;
+mod world;
+
+pub use cell::{SimArm, SimCamera, SimCell, SimGripper};
+pub use config::{
+    ArmConfig, Bin, CameraFaults, EyeCameraConfig, Faults, GripperConfig, Nudge, Occlusion,
+    SideCameraConfig, SimConfig, TableConfig, Workspace,
+};
+pub use error::SimError;
+pub use geometry::{Outline, P2};
+pub use grasp::{GraspReason, GraspReport};
+pub use parts::{LibraryPart, Part, PartClass};
+pub use world::{PartId, PartLocation, PartPose, PartState};

@@ -1,0 +1,246 @@
+//! What closing the jaws does, decided from geometry at the part's true pose.
+//!
+//! The jaws close symmetrically along the tool's x axis (the grasp axis)
+//! through the tool point. The model, in order:
+//!
+//! 1. **Collision.** If, at the current opening, a finger's footprint
+//!    (`finger_depth` along the axis × `finger_width` across it) overlaps a
+//!    part whose top is above the fingertips, the finger came down on the
+//!    part: the grasp fails with [`GraspReason::FingerCollision`] and
+//!    `close()` reports [`GripOutcome::Empty`] (a recoverable miss rather
+//!    than a device fault, so a cell can retry with another grasp).
+//! 2. **Contacts.** Each jaw stops at the first crossing of the grasp axis
+//!    with a part outline between the jaws: the outermost crossings on
+//!    either side (thin-finger model: contact on the axis line).
+//! 3. **Friction (Nguyen 1988).** For two contacts the grasp is
+//!    force-closure iff the line through them lies inside both friction
+//!    cones: the angle between the grasp axis and each contact's surface
+//!    normal must not exceed `atan μ`. Otherwise the part squirts out
+//!    ([`GraspReason::Slipped`], `Empty`).
+//! 4. **Holding.** The symmetric jaws centre the part between them (it
+//!    slides along the axis until both touch); it then moves with the tool.
+
+use vgr_hal::GripOutcome;
+
+use crate::geometry::{Crossing, line_crossings, rect_overlaps};
+use crate::world::{Grip, PartId, PartLocation, PartPose, World};
+
+/// Why a grasp ended the way it did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GraspReason {
+    /// Force closure: the part is held.
+    Held,
+    /// The gripper already held a part; nothing changed.
+    AlreadyHolding,
+    /// No part outline crosses the grasp axis between the jaws.
+    NothingBetweenJaws,
+    /// The fingertips are above every part (or engage it by less than
+    /// `min_engagement`).
+    AboveParts,
+    /// A finger came down on the part.
+    FingerCollision {
+        /// The part hit.
+        part: PartId,
+    },
+    /// Contacts outside the friction cone.
+    Slipped {
+        /// Angle between the axis and the normal at the +x-jaw contact, rad.
+        angle_plus: f64,
+        /// The same at the other contact, rad.
+        angle_minus: f64,
+        /// The cone half-angle `atan μ`, rad.
+        limit: f64,
+    },
+    /// The part is narrower than the jaws close.
+    TooNarrow {
+        /// Its width along the axis, mm.
+        width: f64,
+    },
+    /// The two jaws would touch different parts.
+    TwoParts,
+}
+
+/// The record of the last `close()`, for tests and reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GraspReport {
+    /// What `close()` returned.
+    pub outcome: GripOutcome,
+    /// Why.
+    pub reason: GraspReason,
+    /// The part touched, if any.
+    pub part: Option<PartId>,
+    /// Contact points in world coordinates (jaw on the +axis side first), mm.
+    pub contacts: Option<[[f64; 2]; 2]>,
+}
+
+struct Hit {
+    crossing: Crossing,
+    part: usize,
+}
+
+impl World {
+    /// Decides the outcome of closing the jaws now and updates the world.
+    pub(crate) fn close_jaws(&mut self) -> GraspReport {
+        let g = self.cfg.gripper.clone();
+        if let Some((id, _)) = self.grip {
+            return GraspReport {
+                outcome: GripOutcome::Holding {
+                    width_mm: self.opening,
+                },
+                reason: GraspReason::AlreadyHolding,
+                part: Some(id),
+                contacts: None,
+            };
+        }
+        let tool = self.arm.truth;
+        let d = [tool.theta.cos(), tool.theta.sin()];
+        let e = [-d[1], d[0]];
+        let origin = [tool.x, tool.y];
+        let half = self.opening / 2.0;
+        let empty = |reason, part, contacts| GraspReport {
+            outcome: GripOutcome::Empty,
+            reason,
+            part,
+            contacts,
+        };
+        let engaged: Vec<usize> = self
+            .parts
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| {
+                s.location == PartLocation::Table
+                    && s.elevation + s.part.height() > tool.z + g.min_engagement
+            })
+            .map(|(i, _)| i)
+            .collect();
+        // 1. Fingers landing on a part.
+        for &i in &engaged {
+            let s = &self.parts[i];
+            let r = s.pose.rigid();
+            for sign in [1.0, -1.0] {
+                let c = half + g.finger_depth / 2.0;
+                let centre = [origin[0] + sign * d[0] * c, origin[1] + sign * d[1] * c];
+                let (a, b) = (g.finger_depth / 2.0, g.finger_width / 2.0);
+                let corner = |sa: f64, sb: f64| {
+                    [
+                        centre[0] + sa * a * d[0] + sb * b * e[0],
+                        centre[1] + sa * a * d[1] + sb * b * e[1],
+                    ]
+                };
+                let rect = [
+                    corner(-1.0, -1.0),
+                    corner(1.0, -1.0),
+                    corner(1.0, 1.0),
+                    corner(-1.0, 1.0),
+                ];
+                if rect_overlaps(s.part.outline(), &r, &rect) {
+                    self.opening = g.min_opening;
+                    return empty(
+                        GraspReason::FingerCollision { part: s.id },
+                        Some(s.id),
+                        None,
+                    );
+                }
+            }
+        }
+        // 2. Contacts on the axis between the jaws.
+        let mut hits: Vec<Hit> = Vec::new();
+        let mut buf = Vec::new();
+        for &i in &engaged {
+            let s = &self.parts[i];
+            buf.clear();
+            line_crossings(s.part.outline(), &s.pose.rigid(), origin, d, &mut buf);
+            hits.extend(
+                buf.iter()
+                    .filter(|c| c.t.abs() <= half)
+                    .map(|&crossing| Hit { crossing, part: i }),
+            );
+        }
+        let plus = hits
+            .iter()
+            .max_by(|a, b| a.crossing.t.total_cmp(&b.crossing.t));
+        let minus = hits
+            .iter()
+            .min_by(|a, b| a.crossing.t.total_cmp(&b.crossing.t));
+        let (Some(plus), Some(minus)) = (plus, minus) else {
+            self.opening = g.min_opening;
+            let any_below = self.parts.iter().any(|s| {
+                s.location == PartLocation::Table && s.elevation + s.part.height() <= tool.z
+            });
+            let reason = if engaged.is_empty() && any_below {
+                GraspReason::AboveParts
+            } else {
+                GraspReason::NothingBetweenJaws
+            };
+            return empty(reason, None, None);
+        };
+        let at = |t: f64| [origin[0] + t * d[0], origin[1] + t * d[1]];
+        let contacts = [at(plus.crossing.t), at(minus.crossing.t)];
+        let part_id = self.parts[plus.part].id;
+        if plus.part != minus.part {
+            self.opening = g.min_opening;
+            return empty(GraspReason::TwoParts, Some(part_id), Some(contacts));
+        }
+        let width = plus.crossing.t - minus.crossing.t;
+        if width < g.min_opening {
+            self.opening = g.min_opening;
+            return empty(
+                GraspReason::TooNarrow { width },
+                Some(part_id),
+                Some(contacts),
+            );
+        }
+        // 3. Nguyen: the contact line (the axis) inside both friction cones.
+        let limit = g.friction.atan();
+        let np = plus.crossing.normal;
+        let nm = minus.crossing.normal;
+        let angle_plus = (np[0] * d[0] + np[1] * d[1]).clamp(-1.0, 1.0).acos();
+        let angle_minus = (-(nm[0] * d[0] + nm[1] * d[1])).clamp(-1.0, 1.0).acos();
+        if angle_plus > limit || angle_minus > limit {
+            self.opening = g.min_opening;
+            return empty(
+                GraspReason::Slipped {
+                    angle_plus,
+                    angle_minus,
+                    limit,
+                },
+                Some(part_id),
+                Some(contacts),
+            );
+        }
+        // 4. Held: the jaws centre the part, then it rides with the tool.
+        let shift = (plus.crossing.t + minus.crossing.t) / 2.0;
+        let state = &mut self.parts[plus.part];
+        state.pose.x -= shift * d[0];
+        state.pose.y -= shift * d[1];
+        state.location = PartLocation::Held;
+        let tool_frame = crate::geometry::Rigid2::new(tool.x, tool.y, tool.theta);
+        let rel = tool_frame.inverse_apply([state.pose.x, state.pose.y]);
+        let grip = Grip {
+            rel: PartPose::new(rel[0], rel[1], state.pose.theta - tool.theta),
+            dz: state.elevation - tool.z,
+        };
+        self.grip = Some((state.id, grip));
+        self.opening = width;
+        GraspReport {
+            outcome: GripOutcome::Holding { width_mm: width },
+            reason: GraspReason::Held,
+            part: Some(part_id),
+            contacts: Some([at(width / 2.0), at(-width / 2.0)]),
+        }
+    }
+
+    /// Opens the jaws fully; a held part drops at its current (x, y).
+    pub(crate) fn open_jaws(&mut self) {
+        self.opening = self.cfg.gripper.max_opening;
+        if let Some((id, grip)) = self.grip.take() {
+            let (pose, _) = self.held_pose(&grip);
+            let location = self.landing(pose.x, pose.y);
+            if let Some(s) = self.parts.iter_mut().find(|s| s.id == id) {
+                s.pose = pose;
+                s.elevation = 0.0;
+                s.location = location;
+            }
+        }
+    }
+}

@@ -1,0 +1,533 @@
+//! Rendering both cameras' frames from the world.
+//!
+//! A part is a vertical prism. Its silhouette in any pinhole view is the
+//! union of its front-facing faces (every ray into a closed solid enters
+//! through one): the top if the camera is above it, the bottom if below,
+//! and the walls whose outward normal faces the camera's (x, y). The
+//! eye-in-hand frame paints, per part, the silhouette in the wall shade,
+//! the table seen down through any hole (the hole's top and bottom openings
+//! intersected), then the top face in the part's gray; edges are
+//! anti-aliased by area coverage ([`crate::raster`]). Lighting multiplies
+//! the albedo; sensor noise is added last.
+
+use image::GrayImage;
+use nalgebra::{Matrix3, Vector3};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
+
+use crate::config::{Occlusion, SimConfig};
+use crate::geometry::{P2, Rigid2};
+use crate::raster::{Coverage, Rasterizer};
+use crate::world::{PartLocation, PartState};
+
+/// Reusable buffers, so a frame allocates only its output image.
+#[derive(Debug, Default)]
+pub(crate) struct RenderScratch {
+    raster: Rasterizer,
+    cov_a: Coverage,
+    cov_b: Coverage,
+    albedo: Vec<f32>,
+    world: Vec<P2>,
+    poly: Vec<[f32; 2]>,
+}
+
+/// Nearest depth rendered, mm: a part closer to the camera than this is skipped.
+const NEAR_MM: f64 = 1.0;
+
+/// A view: projects world points and knows where its centre is.
+trait View {
+    fn project(&self, p: [f64; 3]) -> Option<[f32; 2]>;
+    fn centre(&self) -> [f64; 3];
+}
+
+struct EyeView {
+    r_cw: Matrix3<f64>,
+    c: Vector3<f64>,
+    f: f64,
+    cx: f64,
+    cy: f64,
+}
+
+impl EyeView {
+    fn new(cam: &PinholeCamera, tool: &WorldPose) -> EyeView {
+        let r = cam.rotation_to_world(tool);
+        let c = cam.position_in_world(tool);
+        EyeView {
+            r_cw: *r.inverse().matrix(),
+            c: c.coords,
+            f: cam.focal_px,
+            cx: cam.cx,
+            cy: cam.cy,
+        }
+    }
+}
+
+impl View for EyeView {
+    fn project(&self, p: [f64; 3]) -> Option<[f32; 2]> {
+        let q = self.r_cw * (Vector3::from(p) - self.c);
+        if q.z < NEAR_MM {
+            return None;
+        }
+        Some([
+            (self.cx + self.f * q.x / q.z) as f32,
+            (self.cy + self.f * q.y / q.z) as f32,
+        ])
+    }
+    fn centre(&self) -> [f64; 3] {
+        [self.c.x, self.c.y, self.c.z]
+    }
+}
+
+struct SideView<'a>(&'a SideCamera);
+
+impl View for SideView<'_> {
+    fn project(&self, p: [f64; 3]) -> Option<[f32; 2]> {
+        let s = self.0;
+        let depth = p[0] - s.position[0];
+        if depth < NEAR_MM {
+            return None;
+        }
+        Some([
+            (s.cx - s.focal_px * (p[1] - s.position[1]) / depth) as f32,
+            (s.cy - s.focal_px * (p[2] - s.position[2]) / depth) as f32,
+        ])
+    }
+    fn centre(&self) -> [f64; 3] {
+        self.0.position
+    }
+}
+
+/// Projects a horizontal ring at height `z` into `poly`; false when a vertex
+/// is behind the camera.
+fn project_ring(view: &dyn View, ring: &[P2], z: f64, poly: &mut Vec<[f32; 2]>) -> bool {
+    poly.clear();
+    for p in ring {
+        match view.project([p[0], p[1], z]) {
+            Some(q) => poly.push(q),
+            None => return false,
+        }
+    }
+    true
+}
+
+/// Adds the silhouette of the prism over `ring` (world xy, material on the
+/// left) between `z0` and `z1` to the rasteriser. False when it cannot be
+/// projected (behind the camera).
+fn add_prism(
+    raster: &mut Rasterizer,
+    view: &dyn View,
+    ring: &[P2],
+    z0: f64,
+    z1: f64,
+    poly: &mut Vec<[f32; 2]>,
+) -> bool {
+    let c = view.centre();
+    if c[2] > z1 {
+        if !project_ring(view, ring, z1, poly) {
+            return false;
+        }
+        raster.add(poly, true);
+    }
+    if c[2] < z0 {
+        if !project_ring(view, ring, z0, poly) {
+            return false;
+        }
+        raster.add(poly, true);
+    }
+    let n = ring.len();
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        // Outward normal of a → b with the material on the left: (b − a) turned clockwise.
+        let normal = [b[1] - a[1], a[0] - b[0]];
+        if (c[0] - a[0]) * normal[0] + (c[1] - a[1]) * normal[1] <= 0.0 {
+            continue;
+        }
+        let quad = [
+            view.project([a[0], a[1], z1]),
+            view.project([b[0], b[1], z1]),
+            view.project([b[0], b[1], z0]),
+            view.project([a[0], a[1], z0]),
+        ];
+        let [Some(p0), Some(p1), Some(p2), Some(p3)] = quad else {
+            return false;
+        };
+        raster.add(&[p0, p1, p2, p3], true);
+    }
+    true
+}
+
+fn transform_ring(r: &Rigid2, ring: &[P2], out: &mut Vec<P2>) {
+    out.clear();
+    out.extend(ring.iter().map(|p| r.apply(*p)));
+}
+
+/// `dst = dst · (1 − a) + value · a` over the coverage.
+fn composite(albedo: &mut [f32], width: usize, cov: &Coverage, value: f32) {
+    for row in 0..cov.h {
+        let src = &cov.data[row * cov.w..(row + 1) * cov.w];
+        let start = (cov.y0 + row) * width + cov.x0;
+        for (d, &a) in albedo[start..start + cov.w].iter_mut().zip(src) {
+            if a > 0.0 {
+                *d += (value - *d) * a;
+            }
+        }
+    }
+}
+
+/// Sum of four uniform bytes, centred: approximately normal (Irwin–Hall),
+/// σ = √(4 · (256² − 1) / 12) ≈ 147.8.
+const IRWIN_HALL_SIGMA: f32 = 147.8;
+
+fn irwin_hall(bits: u32) -> f32 {
+    let s = (bits & 0xff) + ((bits >> 8) & 0xff) + ((bits >> 16) & 0xff) + (bits >> 24);
+    s as f32 - 510.0
+}
+
+/// Writes `albedo · light + noise` as 8-bit pixels. `light` gives the
+/// brightness factor of a whole row as a linear-fractional function of u.
+fn finish(
+    albedo: &[f32],
+    width: usize,
+    height: usize,
+    sigma: f64,
+    rng: &mut ChaCha8Rng,
+    light: impl Fn(usize) -> Option<([f32; 2], [f32; 2])>,
+) -> GrayImage {
+    let mut out = vec![0u8; width * height];
+    let scale = (sigma as f32) / IRWIN_HALL_SIGMA;
+    for v in 0..height {
+        let row = &albedo[v * width..(v + 1) * width];
+        let dst = &mut out[v * width..(v + 1) * width];
+        let lit = light(v);
+        let mut word = 0u64;
+        for (u, (d, &a)) in dst.iter_mut().zip(row).enumerate() {
+            let mut value = a;
+            if let Some((num, den)) = lit {
+                let uf = u as f32;
+                let l = (num[0] + num[1] * uf) / (den[0] + den[1] * uf);
+                value *= l.clamp(0.2, 2.0);
+            }
+            if sigma > 0.0 {
+                if u % 2 == 0 {
+                    word = rng.next_u64();
+                }
+                let bits = if u % 2 == 0 {
+                    word as u32
+                } else {
+                    (word >> 32) as u32
+                };
+                value += irwin_hall(bits) * scale;
+            }
+            *d = (value + 0.5).clamp(0.0, 255.0) as u8;
+        }
+    }
+    GrayImage::from_raw(width as u32, height as u32, out).expect("buffer has width × height bytes")
+}
+
+/// Parts in painter's order: lowest top first, so a raised (held) part is
+/// painted over table parts.
+fn visible_parts(parts: &[PartState]) -> Vec<&PartState> {
+    let mut v: Vec<&PartState> = parts
+        .iter()
+        .filter(|s| matches!(s.location, PartLocation::Table | PartLocation::Held))
+        .collect();
+    v.sort_by(|a, b| (a.elevation + a.part.height()).total_cmp(&(b.elevation + b.part.height())));
+    v
+}
+
+/// Renders the eye-in-hand frame for a tool at `tool` (its TRUE pose).
+pub(crate) fn render_eye(
+    scratch: &mut RenderScratch,
+    cfg: &SimConfig,
+    parts: &[PartState],
+    tool: &WorldPose,
+    sigma: f64,
+    occlusion: Option<&Occlusion>,
+    rng: &mut ChaCha8Rng,
+) -> GrayImage {
+    let cam = &cfg.eye.camera;
+    let (width, height) = (cam.width as usize, cam.height as usize);
+    let view = EyeView::new(cam, tool);
+    let table = f32::from(cfg.table.gray);
+    scratch.albedo.clear();
+    scratch.albedo.resize(width * height, table);
+    let RenderScratch {
+        raster,
+        cov_a,
+        cov_b,
+        albedo,
+        world,
+        poly,
+    } = scratch;
+    for s in visible_parts(parts) {
+        let r = s.pose.rigid();
+        let z0 = s.elevation;
+        let z1 = s.elevation + s.part.height();
+        let gray = f32::from(s.part.gray());
+        let outline = s.part.outline();
+        // Silhouette of the outer solid, in the wall shade.
+        raster.clear();
+        transform_ring(&r, outline.outer(), world);
+        if !add_prism(raster, &view, world, z0, z1, poly) {
+            raster.clear();
+            continue;
+        }
+        raster.fill(width, height, cov_a);
+        composite(albedo, width, cov_a, gray * cfg.eye.wall_shade as f32);
+        // The table seen through each hole.
+        for hole in outline.holes() {
+            transform_ring(&r, hole, world);
+            raster.clear();
+            if project_ring(&view, world, z1, poly) {
+                raster.add(poly, true);
+            }
+            raster.fill(width, height, cov_a);
+            raster.clear();
+            if project_ring(&view, world, z0, poly) {
+                raster.add(poly, true);
+            }
+            raster.fill(width, height, cov_b);
+            for row in 0..cov_a.h {
+                for col in 0..cov_a.w {
+                    let (x, y) = (cov_a.x0 + col, cov_a.y0 + row);
+                    let a = cov_a.data[row * cov_a.w + col].min(cov_b.at(x, y));
+                    if a > 0.0 {
+                        let d = &mut albedo[y * width + x];
+                        *d += (table - *d) * a;
+                    }
+                }
+            }
+        }
+        // The top face, holes cut out.
+        if view.centre()[2] > z1 {
+            raster.clear();
+            for (k, ring) in outline.contours().enumerate() {
+                transform_ring(&r, ring, world);
+                if project_ring(&view, world, z1, poly) {
+                    raster.add(poly, k == 0);
+                }
+            }
+            raster.fill(width, height, cov_a);
+            composite(albedo, width, cov_a, gray);
+        }
+    }
+    if let Some(o) = occlusion {
+        raster.clear();
+        let [u0, v0, u1, v1] = o.rect.map(|v| v as f32);
+        raster.add(&[[u0, v0], [u1, v0], [u1, v1], [u0, v1]], true);
+        raster.fill(width, height, cov_a);
+        composite(albedo, width, cov_a, f32::from(o.gray));
+    }
+    // Lighting 1 + gx·X + gy·Y at the table point under each pixel: with the
+    // ray r(u, v) = r0 + u·ru + v·rv and the camera centre c, the table point
+    // is c − (c_z / r_z)·r, so the factor is
+    // (r_z·(1 + gx·c_x + gy·c_y) − c_z·(gx·r_x + gy·r_y)) / r_z, linear over linear.
+    let [gx, gy] = cfg.table.gradient;
+    let lit = gx != 0.0 || gy != 0.0;
+    let r_wc = view.r_cw.transpose();
+    let f = cam.focal_px;
+    let ru = r_wc * Vector3::new(1.0 / f, 0.0, 0.0);
+    let rv = r_wc * Vector3::new(0.0, 1.0 / f, 0.0);
+    let r0 = r_wc * Vector3::new(-cam.cx / f, -cam.cy / f, 1.0);
+    let c = view.c;
+    let k = 1.0 + gx * c.x + gy * c.y;
+    let light = |v: usize| {
+        if !lit {
+            return None;
+        }
+        let vf = v as f64;
+        let row0 = r0 + rv * vf;
+        let num0 = row0.z * k - c.z * (gx * row0.x + gy * row0.y);
+        let num1 = ru.z * k - c.z * (gx * ru.x + gy * ru.y);
+        Some(([num0 as f32, num1 as f32], [row0.z as f32, ru.z as f32]))
+    };
+    finish(albedo, width, height, sigma, rng, light)
+}
+
+/// Convex hull (monotone chain) of a few points, counter-clockwise.
+fn convex_hull(points: &mut [[f32; 2]], out: &mut Vec<[f32; 2]>) {
+    out.clear();
+    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let cross = |o: [f32; 2], a: [f32; 2], b: [f32; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    for pass in 0..2 {
+        let start = out.len();
+        let iter: Box<dyn Iterator<Item = &[f32; 2]>> = if pass == 0 {
+            Box::new(points.iter())
+        } else {
+            Box::new(points.iter().rev())
+        };
+        for &p in iter {
+            while out.len() >= start + 2 && cross(out[out.len() - 2], out[out.len() - 1], p) <= 0.0
+            {
+                out.pop();
+            }
+            out.push(p);
+        }
+        out.pop();
+    }
+}
+
+/// An upright box in the world: centre (x, y), axes along `d` and its
+/// perpendicular, half sizes, z range.
+struct BoxShape {
+    centre: P2,
+    d: P2,
+    half: [f64; 2],
+    z: [f64; 2],
+}
+
+fn add_box(raster: &mut Rasterizer, view: &dyn View, b: &BoxShape, hull: &mut Vec<[f32; 2]>) {
+    let e = [-b.d[1], b.d[0]];
+    let mut pts = [[0.0f32; 2]; 8];
+    let mut k = 0;
+    for sa in [-1.0, 1.0] {
+        for sb in [-1.0, 1.0] {
+            for z in b.z {
+                let x = b.centre[0] + sa * b.half[0] * b.d[0] + sb * b.half[1] * e[0];
+                let y = b.centre[1] + sa * b.half[0] * b.d[1] + sb * b.half[1] * e[1];
+                match view.project([x, y, z]) {
+                    Some(p) => pts[k] = p,
+                    None => return,
+                }
+                k += 1;
+            }
+        }
+    }
+    convex_hull(&mut pts, hull);
+    raster.add(hull, true);
+}
+
+/// Renders the side camera frame: bright gripper and parts on a dark
+/// background, the table top as dark as the background.
+pub(crate) fn render_side(
+    scratch: &mut RenderScratch,
+    cfg: &SimConfig,
+    parts: &[PartState],
+    tool: &WorldPose,
+    opening: f64,
+    sigma: f64,
+    rng: &mut ChaCha8Rng,
+) -> GrayImage {
+    let sc = &cfg.side;
+    let cam = &sc.camera;
+    let (width, height) = (cam.width as usize, cam.height as usize);
+    let view = SideView(cam);
+    scratch.albedo.clear();
+    scratch
+        .albedo
+        .resize(width * height, f32::from(sc.background));
+    let RenderScratch {
+        raster,
+        cov_a,
+        albedo,
+        world,
+        poly,
+        ..
+    } = scratch;
+    // The table top.
+    let (hx, hy) = (cfg.table.half_x, cfg.table.half_y);
+    raster.clear();
+    let corners = [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]];
+    if project_ring(&view, &corners, 0.0, poly) {
+        raster.add(poly, true);
+    }
+    raster.fill(width, height, cov_a);
+    composite(albedo, width, cov_a, f32::from(sc.table_gray));
+    for s in visible_parts(parts) {
+        raster.clear();
+        transform_ring(&s.pose.rigid(), s.part.outline().outer(), world);
+        if add_prism(
+            raster,
+            &view,
+            world,
+            s.elevation,
+            s.elevation + s.part.height(),
+            poly,
+        ) {
+            raster.fill(width, height, cov_a);
+            composite(
+                albedo,
+                width,
+                cov_a,
+                f32::from(s.part.gray().max(sc.min_part_gray)),
+            );
+        }
+    }
+    // The gripper: two fingers and a tall body above them.
+    let g = &cfg.gripper;
+    let d = [tool.theta.cos(), tool.theta.sin()];
+    raster.clear();
+    for sign in [1.0, -1.0] {
+        let c = opening / 2.0 + g.finger_depth / 2.0;
+        add_box(
+            raster,
+            &view,
+            &BoxShape {
+                centre: [tool.x + sign * c * d[0], tool.y + sign * c * d[1]],
+                d,
+                half: [g.finger_depth / 2.0, g.finger_width / 2.0],
+                z: [tool.z, tool.z + g.finger_length],
+            },
+            poly,
+        );
+    }
+    add_box(
+        raster,
+        &view,
+        &BoxShape {
+            centre: [tool.x, tool.y],
+            d,
+            half: [g.max_opening / 2.0 + g.finger_depth, g.body_width / 2.0],
+            z: [
+                tool.z + g.finger_length,
+                tool.z + g.finger_length + g.body_height,
+            ],
+        },
+        poly,
+    );
+    raster.fill(width, height, cov_a);
+    composite(albedo, width, cov_a, f32::from(sc.gripper_gray));
+    finish(albedo, width, height, sigma, rng, |_| None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_of_a_box_projection_is_its_outline() {
+        let mut pts = [
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.5, 0.5],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [0.2, 0.8],
+            [0.0, 0.0],
+            [1.0, 1.0],
+        ];
+        let mut hull = Vec::new();
+        convex_hull(&mut pts, &mut hull);
+        assert_eq!(hull.len(), 4);
+    }
+
+    #[test]
+    fn irwin_hall_noise_has_zero_mean_and_the_stated_sigma() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let n = 200_000;
+        let (mut s, mut s2) = (0.0f64, 0.0f64);
+        for _ in 0..n {
+            let v = f64::from(irwin_hall(rng.next_u32()));
+            s += v;
+            s2 += v * v;
+        }
+        let mean = s / n as f64;
+        let sd = (s2 / n as f64 - mean * mean).sqrt();
+        assert!(mean.abs() < 1.5, "{mean}");
+        assert!((sd - f64::from(IRWIN_HALL_SIGMA)).abs() < 1.5, "{sd}");
+    }
+}

@@ -8,7 +8,8 @@
 //! the table seen down through any hole (the hole's top and bottom openings
 //! intersected), then the top face in the part's gray; edges are
 //! anti-aliased by area coverage ([`crate::raster`]). Lighting multiplies
-//! the albedo; sensor noise is added last.
+//! the albedo; sensor noise is added last. The side frame draws each part
+//! as the convex hull of its projected top and bottom outlines.
 
 use image::GrayImage;
 use nalgebra::{Matrix3, Vector3};
@@ -30,6 +31,7 @@ pub(crate) struct RenderScratch {
     albedo: Vec<f32>,
     world: Vec<P2>,
     poly: Vec<[f32; 2]>,
+    points: Vec<[f32; 2]>,
 }
 
 /// Nearest depth rendered, mm: a part closer to the camera than this is skipped.
@@ -175,17 +177,88 @@ fn composite(albedo: &mut [f32], width: usize, cov: &Coverage, value: f32) {
     }
 }
 
-/// Sum of four uniform bytes, centred: approximately normal (Irwin–Hall),
-/// σ = √(4 · (256² − 1) / 12) ≈ 147.8.
-const IRWIN_HALL_SIGMA: f32 = 147.8;
-
-fn irwin_hall(bits: u32) -> f32 {
-    let s = (bits & 0xff) + ((bits >> 8) & 0xff) + ((bits >> 16) & 0xff) + (bits >> 24);
-    s as f32 - 510.0
+/// Inverse of the standard normal CDF (Acklam's rational approximation,
+/// relative error below 1.2e-9), for `p` in (0, 1).
+fn inverse_normal_cdf(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    const B: [f64; 5] = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    const D: [f64; 4] = [
+        7.784_695_709_041_462e-3,
+        3.224_671_290_700_398e-1,
+        2.445_134_137_142_996,
+        3.754_408_661_907_416,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
 }
 
-/// Writes `albedo · light + noise` as 8-bit pixels. `light` gives the
-/// brightness factor of a whole row as a linear-fractional function of u.
+/// 256 equiprobable Gaussian noise values with standard deviation exactly
+/// `sigma`: the quantiles at (i + ½)/256, rescaled (the discrete set's own
+/// spread is a little under 1). One random byte picks one.
+fn noise_table(sigma: f64) -> [f32; 256] {
+    let mut q = [0.0f64; 256];
+    for (i, v) in q.iter_mut().enumerate() {
+        *v = inverse_normal_cdf((i as f64 + 0.5) / 256.0);
+    }
+    let sd = (q.iter().map(|v| v * v).sum::<f64>() / 256.0).sqrt();
+    q.map(|v| (v * sigma / sd) as f32)
+}
+
+/// SplitMix64: a fast generator for a frame's 300 k noise bytes, seeded per
+/// frame from the camera's ChaCha stream (ChaCha itself would cost more than
+/// the whole render).
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+}
+
+/// Pixels between exact evaluations of the lighting factor; it is a smooth
+/// linear-fractional function, so linear interpolation in between is exact
+/// to far below a gray level.
+const LIGHT_STEP: usize = 32;
+
+/// Writes `albedo · light + noise` as 8-bit pixels. `light(v)` gives the
+/// brightness factor along row `v` as `(n0 + n1·u) / (d0 + d1·u)`.
 fn finish(
     albedo: &[f32],
     width: usize,
@@ -195,31 +268,37 @@ fn finish(
     light: impl Fn(usize) -> Option<([f32; 2], [f32; 2])>,
 ) -> GrayImage {
     let mut out = vec![0u8; width * height];
-    let scale = (sigma as f32) / IRWIN_HALL_SIGMA;
+    let table = noise_table(sigma);
+    let mut fast = SplitMix64(rng.next_u64());
+    let mut row_buf = vec![0.0f32; width];
     for v in 0..height {
         let row = &albedo[v * width..(v + 1) * width];
         let dst = &mut out[v * width..(v + 1) * width];
-        let lit = light(v);
-        let mut word = 0u64;
-        for (u, (d, &a)) in dst.iter_mut().zip(row).enumerate() {
-            let mut value = a;
-            if let Some((num, den)) = lit {
+        row_buf.copy_from_slice(row);
+        if let Some(([n0, n1], [d0, d1])) = light(v) {
+            let at = |u: usize| {
                 let uf = u as f32;
-                let l = (num[0] + num[1] * uf) / (den[0] + den[1] * uf);
-                value *= l.clamp(0.2, 2.0);
-            }
-            if sigma > 0.0 {
-                if u % 2 == 0 {
-                    word = rng.next_u64();
+                ((n0 + n1 * uf) / (d0 + d1 * uf)).clamp(0.2, 2.0)
+            };
+            for (k, chunk) in row_buf.chunks_mut(LIGHT_STEP).enumerate() {
+                let u0 = k * LIGHT_STEP;
+                let (l0, l1) = (at(u0), at(u0 + LIGHT_STEP));
+                let step = (l1 - l0) / LIGHT_STEP as f32;
+                for (i, a) in chunk.iter_mut().enumerate() {
+                    *a *= l0 + step * i as f32;
                 }
-                let bits = if u % 2 == 0 {
-                    word as u32
-                } else {
-                    (word >> 32) as u32
-                };
-                value += irwin_hall(bits) * scale;
             }
-            *d = (value + 0.5).clamp(0.0, 255.0) as u8;
+        }
+        if sigma > 0.0 {
+            for chunk in row_buf.chunks_mut(8) {
+                let bytes = fast.next().to_le_bytes();
+                for (a, b) in chunk.iter_mut().zip(bytes) {
+                    *a += table[usize::from(b)];
+                }
+            }
+        }
+        for (d, &a) in dst.iter_mut().zip(&row_buf) {
+            *d = (a + 0.5).clamp(0.0, 255.0) as u8;
         }
     }
     GrayImage::from_raw(width as u32, height as u32, out).expect("buffer has width × height bytes")
@@ -259,6 +338,7 @@ pub(crate) fn render_eye(
         albedo,
         world,
         poly,
+        ..
     } = scratch;
     for s in visible_parts(parts) {
         let r = s.pose.rigid();
@@ -425,6 +505,7 @@ pub(crate) fn render_side(
         albedo,
         world,
         poly,
+        points,
         ..
     } = scratch;
     // The table top.
@@ -436,25 +517,33 @@ pub(crate) fn render_side(
     }
     raster.fill(width, height, cov_a);
     composite(albedo, width, cov_a, f32::from(sc.table_gray));
+    // A part's side silhouette: the convex hull of its projected top and
+    // bottom outlines. Exact for convex parts; for concave ones it also fills
+    // gaps one could see through sideways (the top row, which `w` uses, is
+    // exact either way), and it costs one polygon instead of hundreds of
+    // full-height wall quads.
     for s in visible_parts(parts) {
-        raster.clear();
         transform_ring(&s.pose.rigid(), s.part.outline().outer(), world);
-        if add_prism(
-            raster,
-            &view,
-            world,
-            s.elevation,
-            s.elevation + s.part.height(),
-            poly,
-        ) {
-            raster.fill(width, height, cov_a);
-            composite(
-                albedo,
-                width,
-                cov_a,
-                f32::from(s.part.gray().max(sc.min_part_gray)),
-            );
+        let (z0, z1) = (s.elevation, s.elevation + s.part.height());
+        points.clear();
+        let mut ok = true;
+        for z in [z0, z1] {
+            ok &= project_ring(&view, world, z, poly);
+            points.extend_from_slice(poly);
         }
+        if !ok {
+            continue;
+        }
+        convex_hull(points, poly);
+        raster.clear();
+        raster.add(poly, true);
+        raster.fill(width, height, cov_a);
+        composite(
+            albedo,
+            width,
+            cov_a,
+            f32::from(s.part.gray().max(sc.min_part_gray)),
+        );
     }
     // The gripper: two fingers and a tall body above them.
     let g = &cfg.gripper;
@@ -515,19 +604,15 @@ mod tests {
     }
 
     #[test]
-    fn irwin_hall_noise_has_zero_mean_and_the_stated_sigma() {
-        use rand::SeedableRng;
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let n = 200_000;
-        let (mut s, mut s2) = (0.0f64, 0.0f64);
-        for _ in 0..n {
-            let v = f64::from(irwin_hall(rng.next_u32()));
-            s += v;
-            s2 += v * v;
-        }
-        let mean = s / n as f64;
-        let sd = (s2 / n as f64 - mean * mean).sqrt();
-        assert!(mean.abs() < 1.5, "{mean}");
-        assert!((sd - f64::from(IRWIN_HALL_SIGMA)).abs() < 1.5, "{sd}");
+    fn the_noise_table_is_zero_mean_with_the_requested_sigma() {
+        let t = noise_table(2.5);
+        let mean = t.iter().map(|&v| f64::from(v)).sum::<f64>() / 256.0;
+        let sd = (t.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>() / 256.0).sqrt();
+        assert!(mean.abs() < 1e-6, "{mean}");
+        assert!((sd - 2.5).abs() < 1e-5, "{sd}");
+        // Known quantiles of the standard normal.
+        assert!((inverse_normal_cdf(0.975) - 1.959_963_985).abs() < 1e-8);
+        assert!((inverse_normal_cdf(0.001) + 3.090_232_306).abs() < 1e-8);
+        assert!(inverse_normal_cdf(0.5).abs() < 1e-12);
     }
 }

@@ -8,6 +8,89 @@
 //!
 //! Blanket implementations for `&mut T` and `Box<T>` let a caller lend a
 //! device to the cell loop and keep it afterwards.
+//!
+//! # Implementing the traits for your hardware
+//!
+//! 1. **An error type** that says what went wrong in your driver's terms,
+//!    and implements [`Error`] by mapping each case onto an [`ErrorKind`]:
+//!    a frame grabber that did not deliver → `Timeout`; a serial port or
+//!    socket that closed → `Disconnected`; the controller's "position out
+//!    of range" → `OutOfWorkspace` (and the arm must not have moved); an
+//!    emergency stop or servo error → `Fault`.
+//! 2. **[`ErrorType`]** on your device, naming that error.
+//! 3. **The trait itself.** Conventions every vgr crate relies on:
+//!    * [`Arm`] poses are the tool point (the centre between the
+//!      fingertips) in world millimetres with `z` up and the table top at
+//!      `z = 0`, θ in radians about world `z` (see `vgr-kinematics`).
+//!      Convert from your controller's units and base frame in the driver.
+//!      `move_to` returns when the move has *finished*; `pose` returns what
+//!      the controller believes (encoders), not a measurement.
+//!    * [`Camera::capture`] returns a *new* frame each call, 8-bit gray,
+//!      with a sequence number that grows with every frame the device
+//!      produced (so a gap shows a dropped frame) and, when the device has a
+//!      clock, a timestamp.
+//!    * [`Gripper::open`] opens fully and releases; [`Gripper::close`]
+//!      reports [`GripOutcome::Holding`] with the jaw separation when the
+//!      jaws stopped on something, [`GripOutcome::Empty`] when they closed
+//!      fully.
+//!
+//! A camera over a hypothetical frame-grabber SDK looks like this:
+//!
+//! ```
+//! use std::time::Duration;
+//! use image::GrayImage;
+//! use vgr_hal::{Camera, ErrorKind, ErrorType, Frame};
+//!
+//! #[derive(Debug, thiserror::Error)]
+//! enum GrabberError {
+//!     #[error("no frame within {0:?}")]
+//!     NoFrame(Duration),
+//!     #[error("board unplugged")]
+//!     Gone,
+//! }
+//!
+//! impl vgr_hal::Error for GrabberError {
+//!     fn kind(&self) -> ErrorKind {
+//!         match self {
+//!             GrabberError::NoFrame(_) => ErrorKind::Timeout,
+//!             GrabberError::Gone => ErrorKind::Disconnected,
+//!         }
+//!     }
+//! }
+//!
+//! /// Stands in for the vendor's handle.
+//! struct Grabber { frames: u64 }
+//!
+//! impl ErrorType for Grabber {
+//!     type Error = GrabberError;
+//! }
+//!
+//! impl Camera for Grabber {
+//!     fn capture(&mut self) -> Result<Frame, GrabberError> {
+//!         // A real driver waits on the board here and copies its buffer.
+//!         self.frames += 1;
+//!         Ok(Frame {
+//!             image: GrayImage::new(640, 480),
+//!             sequence: self.frames,
+//!             timestamp: Some(Duration::from_millis(33 * self.frames)),
+//!         })
+//!     }
+//! }
+//!
+//! let mut camera = Grabber { frames: 0 };
+//! let first = camera.capture()?;
+//! let second = camera.capture()?;
+//! assert!(second.sequence > first.sequence);
+//! # Ok::<(), GrabberError>(())
+//! ```
+//!
+//! The [`line`] module is a complete worked example for an arm: a driver
+//! for a controller that speaks text lines over any `Read + Write` (a
+//! serial port, a TCP socket), with its protocol, error mapping and tests
+//! against a controller thread. `vgr-sim` implements all three traits for
+//! the simulated cell.
+
+pub mod line;
 
 use std::time::Duration;
 
@@ -169,5 +252,51 @@ impl<T: Gripper + ?Sized> Gripper for Box<T> {
     }
     fn close(&mut self) -> Result<GripOutcome, Self::Error> {
         (**self).close()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An arm that remembers its last target.
+    struct Recorder(WorldPose);
+
+    impl ErrorType for Recorder {
+        type Error = std::convert::Infallible;
+    }
+
+    impl Arm for Recorder {
+        fn pose(&mut self) -> Result<WorldPose, Self::Error> {
+            Ok(self.0)
+        }
+        fn move_to(&mut self, target: WorldPose) -> Result<(), Self::Error> {
+            self.0 = target;
+            Ok(())
+        }
+    }
+
+    fn drive<A: Arm>(mut arm: A, to: WorldPose) -> WorldPose {
+        arm.move_to(to).ok();
+        arm.pose().unwrap_or_default()
+    }
+
+    #[test]
+    fn blanket_impls_forward_to_the_device() {
+        let mut arm = Recorder(WorldPose::default());
+        let p = WorldPose::new(1.0, 2.0, 3.0, 0.5);
+        assert_eq!(drive(&mut arm, p), p);
+        // The lender keeps the device and sees the move.
+        assert_eq!(arm.0, p);
+        let q = WorldPose::new(4.0, 5.0, 6.0, -0.5);
+        let boxed: Box<dyn Arm<Error = std::convert::Infallible>> = Box::new(arm);
+        assert_eq!(drive(boxed, q), q);
+    }
+
+    #[test]
+    fn grip_outcome_and_kind_display() {
+        assert!(GripOutcome::Holding { width_mm: 3.0 }.is_holding());
+        assert!(!GripOutcome::Empty.is_holding());
+        assert_eq!(ErrorKind::OutOfWorkspace.to_string(), "out of workspace");
     }
 }

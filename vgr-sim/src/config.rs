@@ -163,15 +163,20 @@ impl Default for Workspace {
 }
 
 impl Workspace {
-    /// `Ok` when `p` lies inside, else the first axis that does not.
+    /// `Ok` when `p` lies inside; else [`SimError::NotFinite`] if any
+    /// coordinate is NaN or infinite, or [`SimError::OutOfWorkspace`] naming
+    /// the first axis outside its range.
     pub fn check(&self, p: &WorldPose) -> Result<(), SimError> {
-        for (axis, value, min, max) in [
+        let axes = [
             ("x", p.x, self.min.x, self.max.x),
             ("y", p.y, self.min.y, self.max.y),
             ("z", p.z, self.min.z, self.max.z),
             ("theta", p.theta, self.min.theta, self.max.theta),
-        ] {
+        ];
+        for (axis, value, _, _) in axes {
             ensure_finite(axis, value)?;
+        }
+        for (axis, value, min, max) in axes {
             if value < min || value > max {
                 return Err(SimError::OutOfWorkspace {
                     axis,

@@ -132,7 +132,7 @@ impl SimCell {
         Ok(())
     }
 
-    /// Removes every part and empties the gripper and the bins.
+    /// Forgets every part: table, gripper and bins are empty afterwards.
     pub fn clear_parts(&self) {
         let mut w = self.lock();
         w.parts.clear();
@@ -175,6 +175,11 @@ impl SimCell {
     /// The part in the gripper, if any.
     pub fn held_part(&self) -> Option<PartState> {
         self.where_(|l| *l == PartLocation::Held).into_iter().next()
+    }
+
+    /// The bins (openings in the table).
+    pub fn bins(&self) -> Vec<crate::config::Bin> {
+        self.lock().cfg.bins.clone()
     }
 
     /// The parts that fell into the bin called `name`.

@@ -50,6 +50,37 @@
 //! dropped frames (`capture` → [`SimError::Timeout`]), noise bursts, a part
 //! that vanishes, an occluder in the eye view, an arm fault at a chosen move
 //! ([`SimError::Fault`]), the part nudged during the approach.
+//!
+//! # Determinism
+//!
+//! Each random process has its own ChaCha stream derived from the seed (arm
+//! noise, each camera's noise, each camera's fault draws), so the same seed
+//! and the same sequence of calls give the same frames bit for bit, and
+//! capturing from one camera never changes what the other one sees.
+//!
+//! # What is approximated
+//!
+//! * Parts are vertical prisms with a uniform gray top; real cups taper and
+//!   have rims. Walls take one shade (`wall_shade` × the part's gray).
+//! * Lighting is a world-fixed linear gradient evaluated on the table plane
+//!   under each pixel and applied to parts too (their tops are a few cm
+//!   higher); no shadows, no specular highlights.
+//! * Sensor noise: 256 equiprobable Gaussian quantiles (tails clipped near
+//!   ±2.9 σ), independent per pixel; no blur, no lens distortion.
+//! * The gripper is invisible to the eye-in-hand camera (a real camera 40 mm
+//!   off the axis would see a finger); neither camera renders shadows.
+//! * The side camera draws each part as the convex hull of its projected
+//!   top and bottom outlines: exact for convex parts and for the top row
+//!   that `w` uses; it fills sideways see-through gaps of concave parts.
+//! * The gripper: thin-finger contacts on the grasp axis line, collision
+//!   only checked when closing (a descent onto a part is not stopped by the
+//!   arm), the part slides to centre between symmetric jaws, no torque or
+//!   gravity check on an off-centre hold, parts never tip or bounce.
+//! * Parts on the table do not collide with each other; a released part
+//!   lands flat at the tool's (x, y) even on top of another.
+//! * The arm moves instantly in simulated time (`move_time_s` per move,
+//!   whatever the distance) and its error is a fixed scale and offset plus
+//!   independent noise per move; no backlash, no dynamics.
 
 mod cell;
 mod config;

@@ -237,7 +237,7 @@ fn angle_diff(a: f64, b: f64) -> f64 {
 }
 
 fn dented_cup() -> Outline {
-    // A 70 mm rim pushed in 16 mm over ±45°, plus a smaller dent opposite.
+    // A 70 mm rim pushed in 20 mm over ±50°, plus a smaller dent opposite.
     radial(240, |a| {
         let bump = |centre: f64, half: f64, depth: f64| {
             let d = angle_diff(a, centre).abs();
@@ -247,7 +247,7 @@ fn dented_cup() -> Outline {
                 0.0
             }
         };
-        35.0 - bump(0.3, 45f64.to_radians(), 16.0) - bump(0.3 + PI, 25f64.to_radians(), 6.0)
+        35.0 - bump(0.3, 50f64.to_radians(), 20.0) - bump(0.3 + PI, 25f64.to_radians(), 7.0)
     })
 }
 
@@ -483,7 +483,7 @@ mod tests {
         let bad = LibraryPart::BadlyCrushedCup.part().outline().compactness();
         assert!((good - 1.0).abs() < 1e-3);
         assert!(oval < 1.03, "oval {oval}");
-        assert!(dented > 1.08, "dented {dented}");
+        assert!(dented > 1.15, "dented {dented}");
         assert!(crushed > dented && bad > crushed, "{crushed} {bad}");
     }
 

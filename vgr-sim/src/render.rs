@@ -257,8 +257,9 @@ impl SplitMix64 {
 /// to far below a gray level.
 const LIGHT_STEP: usize = 32;
 
-/// Writes `albedo · light + noise` as 8-bit pixels. `light(v)` gives the
-/// brightness factor along row `v` as `(n0 + n1·u) / (d0 + d1·u)`.
+/// Writes `albedo · light + noise` as 8-bit pixels in one pass per row.
+/// `light(v)` gives the brightness factor along row `v` as
+/// `(n0 + n1·u) / (d0 + d1·u)`.
 fn finish(
     albedo: &[f32],
     width: usize,
@@ -268,37 +269,43 @@ fn finish(
     light: impl Fn(usize) -> Option<([f32; 2], [f32; 2])>,
 ) -> GrayImage {
     let mut out = vec![0u8; width * height];
-    let table = noise_table(sigma);
+    let table = if sigma > 0.0 {
+        noise_table(sigma)
+    } else {
+        [0.0; 256]
+    };
     let mut fast = SplitMix64(rng.next_u64());
-    let mut row_buf = vec![0.0f32; width];
     for v in 0..height {
         let row = &albedo[v * width..(v + 1) * width];
         let dst = &mut out[v * width..(v + 1) * width];
-        row_buf.copy_from_slice(row);
-        if let Some(([n0, n1], [d0, d1])) = light(v) {
-            let at = |u: usize| {
+        let lit = light(v);
+        let at = |u: usize| match lit {
+            Some(([n0, n1], [d0, d1])) => {
                 let uf = u as f32;
                 ((n0 + n1 * uf) / (d0 + d1 * uf)).clamp(0.2, 2.0)
-            };
-            for (k, chunk) in row_buf.chunks_mut(LIGHT_STEP).enumerate() {
-                let u0 = k * LIGHT_STEP;
-                let (l0, l1) = (at(u0), at(u0 + LIGHT_STEP));
-                let step = (l1 - l0) / LIGHT_STEP as f32;
-                for (i, a) in chunk.iter_mut().enumerate() {
-                    *a *= l0 + step * i as f32;
+            }
+            None => 1.0,
+        };
+        for (k, (src, dst)) in row
+            .chunks(LIGHT_STEP)
+            .zip(dst.chunks_mut(LIGHT_STEP))
+            .enumerate()
+        {
+            let u0 = k * LIGHT_STEP;
+            let l0 = at(u0);
+            let step = (at(u0 + LIGHT_STEP) - l0) / LIGHT_STEP as f32;
+            for (j, (s8, d8)) in src.chunks(8).zip(dst.chunks_mut(8)).enumerate() {
+                let bytes = if sigma > 0.0 {
+                    fast.next().to_le_bytes()
+                } else {
+                    [0; 8]
+                };
+                let base = l0 + step * (8 * j) as f32;
+                for (i, ((&a, d), b)) in s8.iter().zip(d8.iter_mut()).zip(bytes).enumerate() {
+                    let value = a * (base + step * i as f32) + table[usize::from(b)];
+                    *d = (value + 0.5).clamp(0.0, 255.0) as u8;
                 }
             }
-        }
-        if sigma > 0.0 {
-            for chunk in row_buf.chunks_mut(8) {
-                let bytes = fast.next().to_le_bytes();
-                for (a, b) in chunk.iter_mut().zip(bytes) {
-                    *a += table[usize::from(b)];
-                }
-            }
-        }
-        for (d, &a) in dst.iter_mut().zip(&row_buf) {
-            *d = (a + 0.5).clamp(0.0, 255.0) as u8;
         }
     }
     GrayImage::from_raw(width as u32, height as u32, out).expect("buffer has width × height bytes")

@@ -89,3 +89,40 @@ fn vision_blob_centroid_of_the_top_face_lands_on_the_true_projection() {
         );
     }
 }
+
+#[test]
+fn vision_compactness_on_rendered_cups_separates_accept_from_reject() {
+    // Centred under the camera at the thesis' working height, default cell.
+    let measure = |lp: LibraryPart, seed: u64| {
+        let cell = SimCell::new(SimConfig::default(), seed).unwrap();
+        let part = lp.part();
+        let h = part.height();
+        cell.place_part(part, PartPose::new(0.0, 0.0, 0.6)).unwrap();
+        cell.arm()
+            .move_to(WorldPose::new(-41.5, 1.2, h + 103.0, 0.0))
+            .unwrap();
+        let img = cell.eye_camera().capture().unwrap().image;
+        let labelling = label_blobs(&threshold(&img, vgr_vision::otsu_level(&img)));
+        let blob = labelling.blobs.iter().max_by_key(|b| b.area).unwrap();
+        blob.compactness()
+    };
+    let accept: Vec<f64> = [LibraryPart::GoodCup, LibraryPart::OvalCup]
+        .iter()
+        .map(|&lp| measure(lp, 1))
+        .collect();
+    let reject: Vec<f64> = [
+        LibraryPart::DentedCup,
+        LibraryPart::CrushedCup,
+        LibraryPart::BadlyCrushedCup,
+        LibraryPart::Plug,
+    ]
+    .iter()
+    .map(|&lp| measure(lp, 1))
+    .collect();
+    let worst_accept = accept.iter().cloned().fold(f64::MIN, f64::max);
+    let best_reject = reject.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(
+        worst_accept + 0.05 < best_reject,
+        "accept {accept:?} vs reject {reject:?}"
+    );
+}

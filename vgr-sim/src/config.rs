@@ -6,6 +6,8 @@ use crate::error::{SimError, ensure_finite};
 
 /// The table: a rectangle centred on the world origin, top at `z = 0`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct TableConfig {
     /// Half extent along world x, mm.
     pub half_x: f64,
@@ -35,6 +37,7 @@ impl Default for TableConfig {
 /// A sorting bin: a rectangular opening in the table. A part released over
 /// it falls in and leaves the scene (neither camera sees it any more).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Bin {
     /// Name (`"accept"`, `"reject"`).
     pub name: String,
@@ -54,6 +57,8 @@ impl Bin {
 
 /// The eye-in-hand camera.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct EyeCameraConfig {
     /// The camera's TRUE parameters (what renders). A controller should use
     /// its own nominal model (e.g. `PinholeCamera::default()`).
@@ -107,6 +112,8 @@ impl Default for EyeCameraConfig {
 
 /// The fixed side camera (bright objects on a dark background).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct SideCameraConfig {
     /// The camera's true parameters.
     pub camera: SideCamera,
@@ -143,6 +150,8 @@ impl Default for SideCameraConfig {
 
 /// An axis-aligned range of arm poses.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct Workspace {
     /// Lower bounds (x, y, z mm; theta rad).
     pub min: WorldPose,
@@ -197,6 +206,8 @@ impl Workspace {
 
 /// The 4-DOF Cartesian arm.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct ArmConfig {
     /// Reachable poses.
     pub workspace: Workspace,
@@ -235,6 +246,8 @@ impl Default for ArmConfig {
 /// The parallel-jaw gripper, mm. The grasp axis is the tool's x axis: at
 /// θ = 0 the jaws close along world x.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct GripperConfig {
     /// Smallest jaw separation (fully closed), mm.
     pub min_opening: f64,
@@ -282,6 +295,8 @@ impl Default for GripperConfig {
 /// call from 1 and equal the sequence number the frame gets (or would have
 /// got, for a dropped one).
 #[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct CameraFaults {
     /// Captures that time out.
     pub dropped: Vec<u64>,
@@ -298,6 +313,7 @@ pub struct CameraFaults {
 /// A rectangle drawn over the eye-in-hand image (something between the
 /// camera and the part), from a capture on.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Occlusion {
     /// First eye capture index it appears in.
     pub from_capture: u64,
@@ -309,6 +325,7 @@ pub struct Occlusion {
 
 /// The table part(s) pushed during the approach.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Nudge {
     /// After which move (counting `move_to` calls from 1).
     pub at_move: u64,
@@ -322,6 +339,8 @@ pub struct Nudge {
 
 /// Every fault knob. The default injects nothing.
 #[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct Faults {
     /// Eye-in-hand camera faults.
     pub eye: CameraFaults,
@@ -340,6 +359,8 @@ pub struct Faults {
 
 /// The whole simulated cell.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct SimConfig {
     /// The table and its lighting.
     pub table: TableConfig,

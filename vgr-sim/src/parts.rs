@@ -8,6 +8,7 @@ use crate::geometry::{Outline, P2};
 
 /// What a part is, for the sorter's ground truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum PartClass {
     /// A cup round enough to ship (good, marginal oval): the accept bin.
     IntactCup,
@@ -92,6 +93,7 @@ impl Part {
 
 /// The parts of the thesis' experiments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum LibraryPart {
     /// A round dixie cup, 70 mm across (Figs. 21, 41). Intact.
     GoodCup,

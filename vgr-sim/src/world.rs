@@ -14,11 +14,13 @@ use crate::render::RenderScratch;
 
 /// Identifies a part placed in the cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PartId(pub u64);
 
 /// A planar part pose: the position of the part's centroid on the table and
 /// its rotation about world z.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PartPose {
     /// mm.
     pub x: f64,

@@ -84,7 +84,7 @@
 //! # Ok::<(), GrabberError>(())
 //! ```
 //!
-//! The [`line`] module is a complete worked example for an arm: a driver
+//! The [`line`](mod@line) module is a complete worked example for an arm: a driver
 //! for a controller that speaks text lines over any `Read + Write` (a
 //! serial port, a TCP socket), with its protocol, error mapping and tests
 //! against a controller thread. `vgr-sim` implements all three traits for

@@ -338,6 +338,26 @@ pub struct Nudge {
 }
 
 /// Every fault knob. The default injects nothing.
+///
+/// ```
+/// use vgr_hal::{Arm, Camera, Error as _, ErrorKind, WorldPose};
+/// use vgr_sim::{CameraFaults, Faults, SimCell, SimConfig};
+///
+/// let mut config = SimConfig::default();
+/// config.faults = Faults {
+///     eye: CameraFaults { dropped: vec![2], ..Default::default() },
+///     arm_fault_at_move: Some(1),
+///     ..Default::default()
+/// };
+/// let cell = SimCell::new(config, 3)?;
+/// let mut eye = cell.eye_camera();
+/// assert_eq!(eye.capture()?.sequence, 1);
+/// assert_eq!(eye.capture().unwrap_err().kind(), ErrorKind::Timeout);
+/// assert_eq!(eye.capture()?.sequence, 3);
+/// let fault = cell.arm().move_to(WorldPose::new(0.0, 0.0, 150.0, 0.0)).unwrap_err();
+/// assert_eq!(fault.kind(), ErrorKind::Fault);
+/// # Ok::<(), vgr_sim::SimError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]

@@ -314,7 +314,7 @@ impl Camera for SimCamera {
                     .as_ref()
                     .filter(|o| sequence >= o.from_capture);
                 render_eye(
-                    &mut w.scratch,
+                    &mut w.eye.scratch,
                     &w.cfg,
                     &w.parts,
                     &w.arm.truth,
@@ -326,7 +326,7 @@ impl Camera for SimCamera {
             Which::Side => {
                 let sigma = w.cfg.side.noise_sigma.hypot(burst_sigma);
                 render_side(
-                    &mut w.scratch,
+                    &mut w.side.scratch,
                     &w.cfg,
                     &w.parts,
                     &w.arm.truth,

@@ -22,9 +22,15 @@ use crate::geometry::{P2, Rigid2};
 use crate::raster::{Coverage, Rasterizer};
 use crate::world::{PartLocation, PartState};
 
-/// Reusable buffers, so a frame allocates only its output image.
+/// Reusable buffers, so a frame allocates only its output image. One per
+/// camera: the albedo buffer keeps its background value between frames and
+/// only the rectangle the last frame painted is reset.
 #[derive(Debug, Default)]
 pub(crate) struct RenderScratch {
+    /// Background value the albedo holds outside `dirty`.
+    base: f32,
+    /// Pixel rectangle `[x0, y0, x1, y1)` painted since the last reset.
+    dirty: Option<[usize; 4]>,
     raster: Rasterizer,
     cov_a: Coverage,
     cov_b: Coverage,
@@ -32,6 +38,39 @@ pub(crate) struct RenderScratch {
     world: Vec<P2>,
     poly: Vec<[f32; 2]>,
     points: Vec<[f32; 2]>,
+}
+
+impl RenderScratch {
+    /// Makes `albedo` a `width` × `height` buffer of `base`, touching only
+    /// what the last frame painted when the size and base are unchanged.
+    fn reset(&mut self, width: usize, height: usize, base: f32) {
+        if self.albedo.len() != width * height || self.base != base {
+            self.albedo.clear();
+            self.albedo.resize(width * height, base);
+            self.base = base;
+        } else if let Some([x0, y0, x1, y1]) = self.dirty {
+            for row in y0..y1 {
+                self.albedo[row * width + x0..row * width + x1].fill(base);
+            }
+        }
+        self.dirty = None;
+    }
+}
+
+fn mark(dirty: &mut Option<[usize; 4]>, cov: &Coverage) {
+    if cov.w == 0 || cov.h == 0 {
+        return;
+    }
+    let r = [cov.x0, cov.y0, cov.x0 + cov.w, cov.y0 + cov.h];
+    *dirty = Some(match *dirty {
+        None => r,
+        Some(d) => [
+            d[0].min(r[0]),
+            d[1].min(r[1]),
+            d[2].max(r[2]),
+            d[3].max(r[3]),
+        ],
+    });
 }
 
 /// Nearest depth rendered, mm: a part closer to the camera than this is skipped.
@@ -165,7 +204,14 @@ fn transform_ring(r: &Rigid2, ring: &[P2], out: &mut Vec<P2>) {
 }
 
 /// `dst = dst · (1 − a) + value · a` over the coverage.
-fn composite(albedo: &mut [f32], width: usize, cov: &Coverage, value: f32) {
+fn composite(
+    albedo: &mut [f32],
+    dirty: &mut Option<[usize; 4]>,
+    width: usize,
+    cov: &Coverage,
+    value: f32,
+) {
+    mark(dirty, cov);
     for row in 0..cov.h {
         let src = &cov.data[row * cov.w..(row + 1) * cov.w];
         let start = (cov.y0 + row) * width + cov.x0;
@@ -303,7 +349,8 @@ fn finish(
                 let base = l0 + step * (8 * j) as f32;
                 for (i, ((&a, d), b)) in s8.iter().zip(d8.iter_mut()).zip(bytes).enumerate() {
                     let value = a * (base + step * i as f32) + table[usize::from(b)];
-                    *d = (value + 0.5).clamp(0.0, 255.0) as u8;
+                    // `as` saturates (and maps NaN to 0): no clamp needed.
+                    *d = (value + 0.5) as u8;
                 }
             }
         }
@@ -336,9 +383,9 @@ pub(crate) fn render_eye(
     let (width, height) = (cam.width as usize, cam.height as usize);
     let view = EyeView::new(cam, tool);
     let table = f32::from(cfg.table.gray);
-    scratch.albedo.clear();
-    scratch.albedo.resize(width * height, table);
+    scratch.reset(width, height, table);
     let RenderScratch {
+        dirty,
         raster,
         cov_a,
         cov_b,
@@ -361,7 +408,13 @@ pub(crate) fn render_eye(
             continue;
         }
         raster.fill(width, height, cov_a);
-        composite(albedo, width, cov_a, gray * cfg.eye.wall_shade as f32);
+        composite(
+            albedo,
+            dirty,
+            width,
+            cov_a,
+            gray * cfg.eye.wall_shade as f32,
+        );
         // The table seen through each hole.
         for hole in outline.holes() {
             transform_ring(&r, hole, world);
@@ -375,6 +428,7 @@ pub(crate) fn render_eye(
                 raster.add(poly, true);
             }
             raster.fill(width, height, cov_b);
+            mark(dirty, cov_a);
             for row in 0..cov_a.h {
                 for col in 0..cov_a.w {
                     let (x, y) = (cov_a.x0 + col, cov_a.y0 + row);
@@ -396,7 +450,7 @@ pub(crate) fn render_eye(
                 }
             }
             raster.fill(width, height, cov_a);
-            composite(albedo, width, cov_a, gray);
+            composite(albedo, dirty, width, cov_a, gray);
         }
     }
     if let Some(o) = occlusion {
@@ -404,7 +458,7 @@ pub(crate) fn render_eye(
         let [u0, v0, u1, v1] = o.rect.map(|v| v as f32);
         raster.add(&[[u0, v0], [u1, v0], [u1, v1], [u0, v1]], true);
         raster.fill(width, height, cov_a);
-        composite(albedo, width, cov_a, f32::from(o.gray));
+        composite(albedo, dirty, width, cov_a, f32::from(o.gray));
     }
     // Lighting 1 + gx·X + gy·Y at the table point under each pixel: with the
     // ray r(u, v) = r0 + u·ru + v·rv and the camera centre c, the table point
@@ -502,11 +556,9 @@ pub(crate) fn render_side(
     let cam = &sc.camera;
     let (width, height) = (cam.width as usize, cam.height as usize);
     let view = SideView(cam);
-    scratch.albedo.clear();
-    scratch
-        .albedo
-        .resize(width * height, f32::from(sc.background));
+    scratch.reset(width, height, f32::from(sc.background));
     let RenderScratch {
+        dirty,
         raster,
         cov_a,
         albedo,
@@ -523,7 +575,7 @@ pub(crate) fn render_side(
         raster.add(poly, true);
     }
     raster.fill(width, height, cov_a);
-    composite(albedo, width, cov_a, f32::from(sc.table_gray));
+    composite(albedo, dirty, width, cov_a, f32::from(sc.table_gray));
     // A part's side silhouette: the convex hull of its projected top and
     // bottom outlines. Exact for convex parts; for concave ones it also fills
     // gaps one could see through sideways (the top row, which `w` uses, is
@@ -547,6 +599,7 @@ pub(crate) fn render_side(
         raster.fill(width, height, cov_a);
         composite(
             albedo,
+            dirty,
             width,
             cov_a,
             f32::from(s.part.gray().max(sc.min_part_gray)),
@@ -585,7 +638,7 @@ pub(crate) fn render_side(
         poly,
     );
     raster.fill(width, height, cov_a);
-    composite(albedo, width, cov_a, f32::from(sc.gripper_gray));
+    composite(albedo, dirty, width, cov_a, f32::from(sc.gripper_gray));
     finish(albedo, width, height, sigma, rng, |_| None)
 }
 

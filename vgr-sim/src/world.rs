@@ -89,6 +89,7 @@ pub(crate) struct Arm {
 #[derive(Debug)]
 pub(crate) struct CameraStream {
     pub captures: u64,
+    pub scratch: RenderScratch,
     pub noise: ChaCha8Rng,
     pub faults: ChaCha8Rng,
 }
@@ -108,7 +109,6 @@ pub(crate) struct World {
     pub eye: CameraStream,
     pub side: CameraStream,
     pub vanished: bool,
-    pub scratch: RenderScratch,
 }
 
 /// Standard normal from a seeded stream (Box–Muller; the arm draws few).
@@ -151,16 +151,17 @@ impl World {
             next_id: 1,
             eye: CameraStream {
                 captures: 0,
+                scratch: RenderScratch::default(),
                 noise: stream(seed, 2),
                 faults: stream(seed, 3),
             },
             side: CameraStream {
                 captures: 0,
+                scratch: RenderScratch::default(),
                 noise: stream(seed, 4),
                 faults: stream(seed, 5),
             },
             vanished: false,
-            scratch: RenderScratch::default(),
             cfg,
         })
     }

@@ -313,3 +313,32 @@ fn same_seed_gives_the_same_bytes_and_cameras_do_not_disturb_each_other() {
     assert_ne!(a.0, d.0);
     assert_ne!(a.3, d.3);
 }
+
+#[test]
+fn a_frame_keeps_no_trace_of_the_previous_one() {
+    let cell = SimCell::new(SimConfig::ideal(), 3).unwrap();
+    let id = cell
+        .place_part(LibraryPart::Brace.part(), PartPose::new(0.0, 0.0, 0.5))
+        .unwrap();
+    cell.arm()
+        .move_to(WorldPose::new(-40.0, 0.0, 160.0, 0.0))
+        .unwrap();
+    let (mut eye, mut side) = (cell.eye_camera(), cell.side_camera());
+    let with_part = eye.capture().unwrap().image;
+    let side_with = side.capture().unwrap().image;
+    let table = cell.config().table.gray;
+    assert!(with_part.pixels().any(|p| p[0] != table));
+    cell.remove_part(id).unwrap();
+    let empty = eye.capture().unwrap().image;
+    assert!(empty.pixels().all(|p| p[0] == table));
+    // The side view keeps the gripper and loses the part.
+    let side_without = side.capture().unwrap().image;
+    assert_eq!(blobs(&side_with, 100).len(), 2);
+    assert_eq!(blobs(&side_without, 100).len(), 1);
+    let fresh = SimCell::new(SimConfig::ideal(), 3).unwrap();
+    fresh
+        .arm()
+        .move_to(WorldPose::new(-40.0, 0.0, 160.0, 0.0))
+        .unwrap();
+    assert_eq!(fresh.side_camera().capture().unwrap().image, side_without);
+}

@@ -1,4 +1,29 @@
 //! PD image-based visual servoing with gain scheduling, and the hybrid
 //! positioner: one computed-kinematics move, then servoing (thesis §4.2, §4.3).
 //!
-//! Pure: measurement in, command out.
+//! Pure: measurement in, command out. No files, clocks, threads or printing.
+//!
+//! * [`PdServo`]: `Δpose = −J⁻¹(s)·(Kp·e + Kd·(e − e_prev))`, `e = s − s*`.
+//! * [`GainSchedule`]: Table 1's two gain sets, switching inside the
+//!   15-pixel square; [`gains`] explains how the gains are scaled.
+//! * [`ServoConfig`]: tolerances, iteration limit, step limit, [`Envelope`].
+//! * [`HybridPositioner`]: [`Strategy`], phases LookAndMove → Coarse → Fine →
+//!   Converged, typed [`Outcome`]s, every iteration in a [`RunTrace`].
+//! * [`FeatureJacobian`]: the geometry boundary (the inverse interaction matrix).
+
+mod config;
+mod error;
+pub mod gains;
+mod jacobian;
+mod pd;
+mod positioner;
+
+pub use config::{Envelope, ServoConfig};
+pub use error::ServoError;
+pub use gains::{GainSchedule, Gains, THESIS_GAIN_SCALE};
+pub use jacobian::{ConstantJacobian, FeatureJacobian};
+pub use pd::{FeatureError, PdServo, Phase, ServoCommand};
+pub use positioner::{
+    Decision, HybridPositioner, IterationRecord, KinematicsSource, Observation, Outcome, RunTrace,
+    Strategy,
+};

@@ -2,7 +2,7 @@
 //! Jacobian.
 
 use nalgebra::Matrix4;
-use vgr_kinematics::{ImageState, KinematicsError};
+use vgr_kinematics::{ImageState, KinematicsError, ServoGeometry};
 
 /// The inverse feature Jacobian `J⁻¹(s)`: the tool motion `(dx, dy, dz, dθ)`
 /// (world mm and rad) that changes the image state by a given small
@@ -10,20 +10,46 @@ use vgr_kinematics::{ImageState, KinematicsError};
 ///
 /// `J = ∂s/∂pose` is the interaction matrix of thesis §4.2; this trait asks
 /// for its inverse, which is the plant model of the PD law (Fig. 10).
+/// `tool_theta` is the tool heading (rad): the world `x`/`y` columns turn
+/// with the camera.
 pub trait FeatureJacobian {
-    /// `J⁻¹(s)`, rows `(x, y, z, θ)`, columns `(u, v, w, θ)`.
-    fn inverse_jacobian(&self, s: &ImageState) -> Result<Matrix4<f64>, KinematicsError>;
+    /// `J⁻¹(s)` at heading `tool_theta`, rows `(x, y, z, θ)`, columns `(u, v, w, θ)`.
+    fn inverse_jacobian(
+        &self,
+        s: &ImageState,
+        tool_theta: f64,
+    ) -> Result<Matrix4<f64>, KinematicsError>;
 }
 
 impl<T: FeatureJacobian + ?Sized> FeatureJacobian for &T {
-    fn inverse_jacobian(&self, s: &ImageState) -> Result<Matrix4<f64>, KinematicsError> {
-        (**self).inverse_jacobian(s)
+    fn inverse_jacobian(
+        &self,
+        s: &ImageState,
+        tool_theta: f64,
+    ) -> Result<Matrix4<f64>, KinematicsError> {
+        (**self).inverse_jacobian(s, tool_theta)
     }
 }
 
 impl<T: FeatureJacobian + ?Sized> FeatureJacobian for Box<T> {
-    fn inverse_jacobian(&self, s: &ImageState) -> Result<Matrix4<f64>, KinematicsError> {
-        (**self).inverse_jacobian(s)
+    fn inverse_jacobian(
+        &self,
+        s: &ImageState,
+        tool_theta: f64,
+    ) -> Result<Matrix4<f64>, KinematicsError> {
+        (**self).inverse_jacobian(s, tool_theta)
+    }
+}
+
+/// The derived 4-DOF interaction matrix of `vgr-kinematics`, evaluated with
+/// the depth estimated from `w` and the given heading.
+impl FeatureJacobian for ServoGeometry {
+    fn inverse_jacobian(
+        &self,
+        s: &ImageState,
+        tool_theta: f64,
+    ) -> Result<Matrix4<f64>, KinematicsError> {
+        vgr_kinematics::inverse_jacobian(s, &self.at_heading(tool_theta))
     }
 }
 
@@ -63,7 +89,11 @@ impl ConstantJacobian {
 }
 
 impl FeatureJacobian for ConstantJacobian {
-    fn inverse_jacobian(&self, _s: &ImageState) -> Result<Matrix4<f64>, KinematicsError> {
+    fn inverse_jacobian(
+        &self,
+        _s: &ImageState,
+        _tool_theta: f64,
+    ) -> Result<Matrix4<f64>, KinematicsError> {
         Ok(self.inverse)
     }
 }

@@ -124,6 +124,7 @@ pub struct PdServo<J> {
     gains: GainSchedule,
     config: ServoConfig,
     previous: Option<Vector4<f64>>,
+    heading: f64,
 }
 
 impl<J: FeatureJacobian> PdServo<J> {
@@ -136,7 +137,22 @@ impl<J: FeatureJacobian> PdServo<J> {
             gains,
             config,
             previous: None,
+            heading: 0.0,
         })
+    }
+
+    /// Sets the tool heading (rad) the Jacobian is evaluated at; the
+    /// positioner sets it from the arm's pose before every step. A
+    /// non-finite value is ignored (the previous heading stays).
+    pub fn set_heading(&mut self, tool_theta: f64) {
+        if tool_theta.is_finite() {
+            self.heading = tool_theta;
+        }
+    }
+
+    /// The tool heading the Jacobian is evaluated at, rad.
+    pub fn heading(&self) -> f64 {
+        self.heading
     }
 
     /// The gain schedule in use.
@@ -198,7 +214,7 @@ impl<J: FeatureJacobian> PdServo<J> {
         let e = self.controlled(&error);
         let de = self.previous.map_or_else(Vector4::zeros, |p| e - p);
         let drive = Vector4::from_fn(|i, _| gains.p[i] * e[i] + gains.d[i] * de[i]);
-        let inverse = self.jacobian.inverse_jacobian(measured)?;
+        let inverse = self.jacobian.inverse_jacobian(measured, self.heading)?;
         let mut motion = -(inverse * drive);
         if !self.config.control_theta {
             motion[3] = 0.0;

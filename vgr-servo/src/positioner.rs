@@ -459,9 +459,10 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
 
         let computed = self.moves == 0 && self.strategy != Strategy::VisualServo;
         let (offset, phase, source) = if computed {
-            let (offset, source) = self.computed_offset(&state)?;
+            let (offset, source) = self.computed_offset(&state, pose.theta)?;
             (offset, Phase::LookAndMove, Some(source))
         } else {
+            self.servo.set_heading(pose.theta);
             let command = self.servo.step(&state, &desired)?;
             (command.offset, command.phase, None)
         };
@@ -542,6 +543,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
     fn computed_offset(
         &self,
         state: &ImageState,
+        heading: f64,
     ) -> Result<(WorldOffset, KinematicsSource), ServoError> {
         let primary = self
             .primary
@@ -566,7 +568,10 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
         }
         if let Some(reference) = self.reference {
             let desired = self.trace.desired;
-            let inverse = self.servo.jacobian().inverse_jacobian(&reference)?;
+            let inverse = self
+                .servo
+                .jacobian()
+                .inverse_jacobian(&reference, heading)?;
             let delta = desired.to_vector() - reference.to_vector();
             let correction = inverse * delta;
             offset = WorldOffset::from_vector(&(offset.to_vector() + correction));

@@ -2,17 +2,24 @@
 //! projection of a camera pair that differs from the nominal model.
 
 use nalgebra::Point3;
-use vgr_kinematics::{PinholeCamera, ServoGeometry, SideCamera, WorldPose, point_image_state};
+use vgr_kinematics::{
+    CameraMount, PinholeCamera, ServoGeometry, SideCamera, WorldPose, point_image_state,
+};
 use vgr_servo::{
     Decision, GainSchedule, HybridPositioner, Observation, PdServo, ServoConfig, Strategy,
 };
 
 #[test]
 fn visual_servo_converges_with_a_miscalibrated_camera() {
-    let mut camera = PinholeCamera::default();
-    camera.focal_px = 770.0; // nominal 800
-    camera.mount.yaw = 0.04;
-    camera.mount.offset = [43.0, -3.0, 116.0];
+    let camera = PinholeCamera {
+        focal_px: 770.0, // nominal 800
+        mount: CameraMount {
+            offset: [43.0, -3.0, 116.0],
+            yaw: 0.04,
+            ..CameraMount::default()
+        },
+        ..PinholeCamera::default()
+    };
     let side = SideCamera::default();
     let target = Point3::new(5.0, -8.0, 30.0);
     let nominal = ServoGeometry::default();

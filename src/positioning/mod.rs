@@ -1,0 +1,18 @@
+//! The positioning loop over `vgr-hal`: cameras → vision → hybrid positioner
+//! → arm (thesis §4, §8.1), and the calibration routine that records and fits
+//! both computed kinematics (§4.1, §6.2).
+//!
+//! * [`Rig`]: the eye-in-hand camera, the side camera and the arm.
+//! * [`StateEstimator`]: two frames → [`ImageState`](vgr_kinematics::ImageState);
+//!   [`VisionEstimator`] is the vgr-vision one.
+//! * [`Positioner`]: strategy, gains, limits and models; [`Positioner::run`]
+//!   drives the rig until the hybrid positioner finishes and returns a
+//!   [`PositioningRun`] with every iteration.
+
+mod estimate;
+mod rig;
+mod run;
+
+pub use estimate::StateEstimator;
+pub use rig::Rig;
+pub use run::{CycleTime, FrameView, Positioner, PositioningRun};

@@ -1,0 +1,344 @@
+//! [`Positioner::run`]: the measure → decide → move loop.
+
+use std::sync::Arc;
+
+use image::GrayImage;
+use vgr_hal::{Arm, Camera, ErrorKind, Frame, WorldPose};
+use vgr_kinematics::{ComputedKinematics, ImageState, ServoGeometry};
+use vgr_servo::{
+    Decision, GainSchedule, HybridPositioner, Observation, Outcome, PdServo, RunTrace, ServoConfig,
+    Strategy,
+};
+use vgr_vision::VisionError;
+
+use super::estimate::StateEstimator;
+use super::rig::Rig;
+use crate::error::{Device, Error};
+
+/// A shared computed-kinematics model.
+pub type SharedKinematics = Arc<dyn ComputedKinematics + Send + Sync>;
+
+/// How long one iteration takes, for the simulated-time column of the
+/// records (the positioner itself has no clock). The defaults give the
+/// thesis' pace of roughly 1.5 Hz for short moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CycleTime {
+    /// Capturing both frames, s.
+    pub capture_s: f64,
+    /// Vision and control, s.
+    pub process_s: f64,
+    /// Starting and settling one move, s.
+    pub settle_s: f64,
+    /// Tool speed, mm/s.
+    pub speed_mm_s: f64,
+    /// Turning speed, rad/s.
+    pub speed_rad_s: f64,
+}
+
+impl Default for CycleTime {
+    fn default() -> Self {
+        Self {
+            capture_s: 0.1,
+            process_s: 0.05,
+            settle_s: 0.3,
+            speed_mm_s: 200.0,
+            speed_rad_s: 1.5,
+        }
+    }
+}
+
+impl CycleTime {
+    /// Time for a move from `from` to `to`, s.
+    pub fn move_s(&self, from: &WorldPose, to: &WorldPose) -> f64 {
+        let o = from.offset_to(to);
+        let travel = (o.dx * o.dx + o.dy * o.dy + o.dz * o.dz).sqrt() / self.speed_mm_s;
+        let turn = o.dtheta.abs() / self.speed_rad_s;
+        self.settle_s + travel.max(turn)
+    }
+}
+
+/// The frames of one iteration, handed to [`Positioner::run_observed`]'s
+/// observer (for frame sequences such as the thesis' Figs. 31–33).
+#[derive(Debug, Clone, Copy)]
+pub struct FrameView<'a> {
+    /// 0 for the first measurement.
+    pub index: usize,
+    /// The arm's pose when the frames were taken.
+    pub pose: WorldPose,
+    /// The eye-in-hand frame.
+    pub eye: &'a GrayImage,
+    /// The side-camera frame.
+    pub side: &'a GrayImage,
+    /// What was measured in them (`None`: target not found).
+    pub state: Option<ImageState>,
+}
+
+/// The record of one positioning run on a rig.
+#[derive(Debug)]
+pub struct PositioningRun {
+    /// Every iteration and the outcome.
+    pub trace: RunTrace,
+    /// How the run ended.
+    pub outcome: Outcome,
+    /// The arm's pose at the end.
+    pub final_pose: WorldPose,
+    /// Simulated seconds (see [`CycleTime`]).
+    pub elapsed_s: f64,
+    /// Why the target could not be measured, when the run ended `TargetLost`.
+    pub lost_because: Option<VisionError>,
+}
+
+impl PositioningRun {
+    /// True when the run converged.
+    pub fn is_converged(&self) -> bool {
+        self.outcome.is_converged()
+    }
+
+    /// Moves commanded (the computed move included).
+    pub fn iterations(&self) -> usize {
+        self.outcome.iterations()
+    }
+
+    /// This run if it converged, otherwise [`Error::Positioning`] with its outcome.
+    pub fn require_converged(self) -> Result<Self, Error> {
+        if self.is_converged() {
+            Ok(self)
+        } else {
+            Err(Error::Positioning(self.outcome))
+        }
+    }
+}
+
+/// Everything a positioning run needs besides the devices: the strategy,
+/// the servo's gains, limits and geometry, the calibrations, the vision.
+///
+/// ```no_run
+/// # fn demo<E: vgr::hal::Camera, S: vgr::hal::Camera, A: vgr::hal::Arm>(
+/// #     rig: &mut vgr::positioning::Rig<E, S, A>,
+/// #     estimator: impl vgr::positioning::StateEstimator + Send + Sync + 'static,
+/// # ) -> Result<(), vgr::Error> {
+/// use vgr::kinematics::ServoGeometry;
+/// use vgr::positioning::Positioner;
+/// use vgr::servo::Strategy;
+///
+/// let positioner = Positioner::new(Strategy::VisualServo, ServoGeometry::default(), estimator);
+/// let run = positioner.run(rig, &positioner.default_desired(155.0))?;
+/// println!("{} in {:.1} s", run.outcome, run.elapsed_s);
+/// # Ok(()) }
+/// ```
+pub struct Positioner {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The gain schedule (by default the strategy's preset).
+    pub gains: GainSchedule,
+    /// Tolerances and limits.
+    pub config: ServoConfig,
+    /// The controller's nominal geometry (its Jacobian).
+    pub geometry: ServoGeometry,
+    /// The simulated-time model.
+    pub cycle: CycleTime,
+    /// Recaptures of a frame that timed out before the run fails.
+    pub capture_retries: usize,
+    /// Recaptures when the target is not found before the run ends `TargetLost`.
+    pub lost_retries: usize,
+    /// The state the calibrations were fitted for, when it differs from the
+    /// desired state.
+    pub reference: Option<ImageState>,
+    linear: Option<SharedKinematics>,
+    neural: Option<SharedKinematics>,
+    estimator: Box<dyn StateEstimator + Send + Sync>,
+}
+
+impl std::fmt::Debug for Positioner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Positioner")
+            .field("strategy", &self.strategy)
+            .field("gains", &self.gains)
+            .field("config", &self.config)
+            .field("geometry", &self.geometry)
+            .field("linear", &self.linear.is_some())
+            .field("neural", &self.neural.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Positioner {
+    /// A positioner with the strategy's gain preset and default limits.
+    pub fn new(
+        strategy: Strategy,
+        geometry: ServoGeometry,
+        estimator: impl StateEstimator + Send + Sync + 'static,
+    ) -> Self {
+        Self {
+            strategy,
+            gains: GainSchedule::for_strategy(strategy),
+            config: ServoConfig::default(),
+            geometry,
+            cycle: CycleTime::default(),
+            capture_retries: 2,
+            lost_retries: 1,
+            reference: None,
+            linear: None,
+            neural: None,
+            estimator: Box::new(estimator),
+        }
+    }
+
+    /// Sets the linear (look-and-move) calibration; the neural hybrid uses it
+    /// as its fallback.
+    pub fn with_linear(mut self, model: SharedKinematics) -> Self {
+        self.linear = Some(model);
+        self
+    }
+
+    /// Sets the neural calibration.
+    pub fn with_neural(mut self, model: SharedKinematics) -> Self {
+        self.neural = Some(model);
+        self
+    }
+
+    /// Switches strategy, taking that strategy's gain preset.
+    pub fn with_strategy(mut self, strategy: Strategy) -> Self {
+        self.strategy = strategy;
+        self.gains = GainSchedule::for_strategy(strategy);
+        self
+    }
+
+    /// Sets the gains.
+    pub fn with_gains(mut self, gains: GainSchedule) -> Self {
+        self.gains = gains;
+        self
+    }
+
+    /// Sets the limits.
+    pub fn with_config(mut self, config: ServoConfig) -> Self {
+        self.config = config;
+        self
+    }
+
+    /// The grasping state of thesis §8.3: the target centred in the
+    /// eye-in-hand image (the nominal principal point) and `w_px` in the side view.
+    pub fn default_desired(&self, w_px: f64) -> ImageState {
+        ImageState::new(self.geometry.cx, self.geometry.cy, w_px, 0.0)
+    }
+
+    /// Measures the image state with the rig's cameras (timeouts retried).
+    /// `Ok(None)` with the vision error when the target was not found.
+    pub fn measure<E: Camera, S: Camera, A: Arm>(
+        &self,
+        rig: &mut Rig<E, S, A>,
+    ) -> Result<(Frame, Frame, Result<ImageState, VisionError>), Error> {
+        let eye = capture(&mut rig.eye, Device::EyeCamera, self.capture_retries)?;
+        let side = capture(&mut rig.side, Device::SideCamera, self.capture_retries)?;
+        let state = self.estimator.estimate(&eye.image, &side.image);
+        Ok((eye, side, state))
+    }
+
+    /// Runs the loop until the hybrid positioner finishes.
+    ///
+    /// Errors: a device error (after retrying timeouts), an invalid gain or
+    /// limit, a servo step the positioner refuses. How the run ended
+    /// (converged, not converged, target lost, diverging, unsafe) is the
+    /// run's [`Outcome`], not an error.
+    pub fn run<E: Camera, S: Camera, A: Arm>(
+        &self,
+        rig: &mut Rig<E, S, A>,
+        desired: &ImageState,
+    ) -> Result<PositioningRun, Error> {
+        self.run_observed(rig, desired, |_| {})
+    }
+
+    /// [`Positioner::run`], calling `observer` with each iteration's frames.
+    pub fn run_observed<E: Camera, S: Camera, A: Arm>(
+        &self,
+        rig: &mut Rig<E, S, A>,
+        desired: &ImageState,
+        mut observer: impl FnMut(FrameView<'_>),
+    ) -> Result<PositioningRun, Error> {
+        let servo = PdServo::new(self.geometry, self.gains, self.config)?;
+        let mut positioner = HybridPositioner::new(self.strategy, servo, *desired);
+        match self.strategy {
+            Strategy::VisualServo => {}
+            Strategy::LookAndMoveHybrid => {
+                if let Some(linear) = &self.linear {
+                    positioner = positioner.with_kinematics(&**linear);
+                }
+            }
+            Strategy::NeuralHybrid => {
+                if let Some(neural) = &self.neural {
+                    positioner = positioner.with_kinematics(&**neural);
+                }
+                if let Some(linear) = &self.linear {
+                    positioner = positioner.with_fallback(&**linear);
+                }
+            }
+        }
+        if let Some(reference) = self.reference {
+            positioner = positioner.with_reference_state(reference);
+        }
+
+        let mut time = 0.0;
+        let mut lost_because = None;
+        loop {
+            let pose = rig.pose()?;
+            let mut attempt = 0;
+            let state = loop {
+                let (eye, side, state) = self.measure(rig)?;
+                time += self.cycle.capture_s + self.cycle.process_s;
+                observer(FrameView {
+                    index: positioner.trace().records.len(),
+                    pose,
+                    eye: &eye.image,
+                    side: &side.image,
+                    state: state.as_ref().ok().copied(),
+                });
+                match state {
+                    Ok(state) => break Some(state),
+                    Err(e) if attempt >= self.lost_retries => {
+                        lost_because = Some(e);
+                        break None;
+                    }
+                    Err(_) => attempt += 1,
+                }
+            };
+            let observation = Observation {
+                pose,
+                state,
+                time_s: time,
+            };
+            match positioner.step(observation)? {
+                Decision::Move { target, .. } => {
+                    rig.move_to(target)?;
+                    time += self.cycle.move_s(&pose, &target);
+                }
+                Decision::Finished(outcome) => {
+                    if state.is_some() {
+                        lost_because = None;
+                    }
+                    return Ok(PositioningRun {
+                        trace: positioner.into_trace(),
+                        outcome,
+                        final_pose: pose,
+                        elapsed_s: time,
+                        lost_because,
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// Captures a frame, retrying timeouts up to `retries` times.
+fn capture<C: Camera>(camera: &mut C, device: Device, retries: usize) -> Result<Frame, Error> {
+    let mut attempt = 0;
+    loop {
+        match camera.capture() {
+            Ok(frame) => return Ok(frame),
+            Err(e) if vgr_hal::Error::kind(&e) == ErrorKind::Timeout && attempt < retries => {
+                attempt += 1;
+            }
+            Err(e) => return Err(Error::hardware(device, e)),
+        }
+    }
+}

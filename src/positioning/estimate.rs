@@ -1,6 +1,6 @@
 use image::GrayImage;
 use vgr_kinematics::ImageState;
-use vgr_vision::VisionError;
+use vgr_vision::{SideGapConfig, TargetConfig, VisionError, find_target, measure_side_gap};
 
 /// Turns one eye-in-hand frame and one side-camera frame into the image
 /// state the positioner regulates.
@@ -13,5 +13,29 @@ pub trait StateEstimator {
 impl<T: StateEstimator + ?Sized> StateEstimator for &T {
     fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError> {
         (**self).estimate(eye, side)
+    }
+}
+
+/// The vgr-vision estimator: `(u, v)` the target centroid found by
+/// [`find_target`] in the eye-in-hand frame, `w` the side-camera gap of
+/// [`measure_side_gap`], θ the target's inertial angle.
+///
+/// θ is turned into the kinematics convention (counter-clockwise as
+/// displayed): vision measures from +x toward +y, so `θ = −orientation`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct VisionEstimator {
+    /// How the eye-in-hand target is found.
+    pub eye: TargetConfig,
+    /// How the side-camera gap is measured.
+    pub side: SideGapConfig,
+}
+
+impl StateEstimator for VisionEstimator {
+    fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError> {
+        let target = find_target(eye, &self.eye)?;
+        let gap = measure_side_gap(side, &self.side)?;
+        let (u, v) = target.blob.centroid;
+        Ok(ImageState::new(u, v, gap.w, -target.blob.orientation))
     }
 }

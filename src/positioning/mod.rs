@@ -9,10 +9,15 @@
 //!   drives the rig until the hybrid positioner finishes and returns a
 //!   [`PositioningRun`] with every iteration.
 
+mod calibrate;
 mod estimate;
 mod rig;
 mod run;
 
-pub use estimate::StateEstimator;
+pub use calibrate::{
+    CalibrationRecording, CalibrationSample, GridSpec, ReferenceSearch, find_reference,
+    record_samples,
+};
+pub use estimate::{StateEstimator, VisionEstimator};
 pub use rig::Rig;
-pub use run::{CycleTime, FrameView, Positioner, PositioningRun};
+pub use run::{CycleTime, FrameView, Positioner, PositioningRun, SharedKinematics};

@@ -113,6 +113,8 @@ impl PositioningRun {
 /// Everything a positioning run needs besides the devices: the strategy,
 /// the servo's gains, limits and geometry, the calibrations, the vision.
 ///
+/// Cloning is cheap: the models and the estimator are shared.
+///
 /// ```no_run
 /// # fn demo<E: vgr::hal::Camera, S: vgr::hal::Camera, A: vgr::hal::Arm>(
 /// #     rig: &mut vgr::positioning::Rig<E, S, A>,
@@ -127,6 +129,7 @@ impl PositioningRun {
 /// println!("{} in {:.1} s", run.outcome, run.elapsed_s);
 /// # Ok(()) }
 /// ```
+#[derive(Clone)]
 pub struct Positioner {
     /// The strategy.
     pub strategy: Strategy,
@@ -147,7 +150,7 @@ pub struct Positioner {
     pub reference: Option<ImageState>,
     linear: Option<SharedKinematics>,
     neural: Option<SharedKinematics>,
-    estimator: Box<dyn StateEstimator + Send + Sync>,
+    estimator: Arc<dyn StateEstimator + Send + Sync>,
 }
 
 impl std::fmt::Debug for Positioner {
@@ -181,7 +184,7 @@ impl Positioner {
             reference: None,
             linear: None,
             neural: None,
-            estimator: Box::new(estimator),
+            estimator: Arc::new(estimator),
         }
     }
 

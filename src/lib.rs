@@ -18,4 +18,4 @@ pub mod cell;
 mod error;
 pub mod positioning;
 
-pub use error::Error;
+pub use error::{Device, Error};

@@ -18,9 +18,11 @@ use crate::error::{Device, Error};
 /// A shared computed-kinematics model.
 pub type SharedKinematics = Arc<dyn ComputedKinematics + Send + Sync>;
 
-/// How long one iteration takes, for the simulated-time column of the
-/// records (the positioner itself has no clock). The defaults give the
-/// thesis' pace of roughly 1.5 Hz for short moves.
+/// How long one iteration takes, for the time column of the records when
+/// the cameras' frames carry no timestamps (the positioner itself has no
+/// clock; with timestamps, as from the simulator, those are used and only
+/// `process_s` is added). The defaults give the thesis' pace of roughly
+/// 1.5 Hz for short moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CycleTime {
@@ -281,14 +283,23 @@ impl Positioner {
             positioner = positioner.with_reference_state(reference);
         }
 
+        // Simulated time: from the eye camera's frame clock when it has one,
+        // else from the cycle model.
         let mut time = 0.0;
+        let mut clock_start = None;
         let mut lost_because = None;
         loop {
             let pose = rig.pose()?;
             let mut attempt = 0;
             let state = loop {
                 let (eye, side, state) = self.measure(rig)?;
-                time += self.cycle.capture_s + self.cycle.process_s;
+                match eye.timestamp {
+                    Some(stamp) => {
+                        let start = *clock_start.get_or_insert(stamp);
+                        time = stamp.saturating_sub(start).as_secs_f64() + self.cycle.process_s;
+                    }
+                    None => time += self.cycle.capture_s + self.cycle.process_s,
+                }
                 observer(FrameView {
                     index: positioner.trace().records.len(),
                     pose,
@@ -313,7 +324,9 @@ impl Positioner {
             match positioner.step(observation)? {
                 Decision::Move { target, .. } => {
                     rig.move_to(target)?;
-                    time += self.cycle.move_s(&pose, &target);
+                    if clock_start.is_none() {
+                        time += self.cycle.move_s(&pose, &target);
+                    }
                 }
                 Decision::Finished(outcome) => {
                     if state.is_some() {

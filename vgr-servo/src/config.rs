@@ -15,12 +15,13 @@ pub struct Envelope {
 }
 
 impl Default for Envelope {
-    /// x, y within ±300 mm, z from 40 mm (clear of the parts on the table)
-    /// to 500 mm, θ within ±π.
+    /// Inside the default simulated arm's workspace: x within ±200 mm, y
+    /// within ±220 mm, z from 30 mm (fingertips clear of low parts while
+    /// positioning; grasping descends outside the servo) to 300 mm, θ within ±π.
     fn default() -> Self {
         Self {
-            min: WorldPose::new(-300.0, -300.0, 40.0, -std::f64::consts::PI),
-            max: WorldPose::new(300.0, 300.0, 500.0, std::f64::consts::PI),
+            min: WorldPose::new(-200.0, -220.0, 30.0, -std::f64::consts::PI),
+            max: WorldPose::new(200.0, 220.0, 300.0, std::f64::consts::PI),
         }
     }
 }

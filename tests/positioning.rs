@@ -1,0 +1,185 @@
+//! The positioning loop on the simulated cell: convergence judged against
+//! the simulator's ground truth, and every failure path with its typed outcome.
+
+use image::GrayImage;
+use vgr::Error;
+use vgr::hal::{ErrorKind, WorldPose};
+use vgr::kinematics::{ImageState, ServoGeometry};
+use vgr::positioning::{Positioner, Rig, StateEstimator, VisionEstimator};
+use vgr::servo::{Envelope, Outcome, ServoConfig, ServoError, Strategy};
+use vgr::sim::{Faults, LibraryPart, PartPose, SimArm, SimCamera, SimCell, SimConfig};
+use vgr::vision::VisionError;
+
+const CUP_HEIGHT: f64 = 58.0;
+const DESIRED_W: f64 = 155.0;
+
+fn cell_with_cup(seed: u64, at: (f64, f64), config: SimConfig) -> SimCell {
+    let cell = SimCell::new(config, seed).expect("valid config");
+    cell.place_part(LibraryPart::GoodCup.part(), PartPose::new(at.0, at.1, 0.0))
+        .expect("on the table");
+    cell
+}
+
+fn rig(cell: &SimCell) -> Rig<SimCamera, SimCamera, SimArm> {
+    Rig::new(cell.eye_camera(), cell.side_camera(), cell.arm())
+}
+
+fn positioner(strategy: Strategy) -> Positioner {
+    Positioner::new(strategy, ServoGeometry::default(), VisionEstimator::default())
+}
+
+/// The tool pose that puts the nominal camera right above `at`, `gap` mm above
+/// the cup top, plus an offset.
+fn start_over(at: (f64, f64), gap: f64, dx: f64, dy: f64) -> WorldPose {
+    WorldPose::new(at.0 - 40.0 + dx, at.1 + dy, CUP_HEIGHT + gap, 0.0)
+}
+
+#[test]
+fn visual_servo_converges_onto_the_cup_from_known_starts() {
+    let at = (15.0, -10.0);
+    for (i, (dx, dy, gap)) in [(30.0, 20.0, 130.0), (-25.0, -15.0, 90.0), (10.0, -25.0, 160.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let cell = cell_with_cup(3 + i as u64, at, SimConfig::default());
+        let mut rig = rig(&cell);
+        rig.move_to(start_over(at, gap, dx, dy)).expect("reachable");
+        let p = positioner(Strategy::VisualServo);
+        let desired = p.default_desired(DESIRED_W);
+        let run = p.run(&mut rig, &desired).expect("no hardware error");
+        assert!(run.is_converged(), "start {i}: {}", run.outcome);
+        let error = run.outcome.error().expect("converged");
+        assert!(error.max_abs_px() <= 5.0);
+        // Ground truth: the true optical centre is over the cup (5 px at
+        // 223 mm depth is 1.4 mm; camera misalignment and tilt add a little)
+        // and the fingertips are 155 px ≈ 103 mm above its top.
+        let (centre, _) = cell.true_eye_camera_pose();
+        let off = ((centre.x - at.0).powi(2) + (centre.y - at.1).powi(2)).sqrt();
+        assert!(off < 4.0, "start {i}: optical centre {off:.2} mm off the cup");
+        let gap_mm = cell.true_arm_pose().z - CUP_HEIGHT;
+        assert!((gap_mm - DESIRED_W / 1.5).abs() < 5.0, "gap {gap_mm:.1} mm");
+        assert!(run.iterations() <= 10, "{} iterations", run.iterations());
+        assert_eq!(run.trace.records.len(), run.iterations() + 1);
+    }
+}
+
+#[test]
+fn a_vanished_target_ends_the_run_target_lost() {
+    let at = (0.0, 0.0);
+    let config = SimConfig {
+        faults: Faults {
+            vanish_at_eye_capture: Some(3),
+            ..Faults::default()
+        },
+        ..SimConfig::default()
+    };
+    let cell = cell_with_cup(11, at, config);
+    let mut rig = rig(&cell);
+    rig.move_to(start_over(at, 140.0, 30.0, 20.0))
+        .expect("reachable");
+    let p = positioner(Strategy::VisualServo);
+    let run = p.run(&mut rig, &p.default_desired(DESIRED_W)).expect("no hardware error");
+    assert!(
+        matches!(run.outcome, Outcome::TargetLost { iterations: 2 }),
+        "{}",
+        run.outcome
+    );
+    assert!(matches!(run.lost_because, Some(VisionError::NoTarget { .. })));
+    assert!(matches!(
+        run.require_converged(),
+        Err(Error::Positioning(Outcome::TargetLost { .. }))
+    ));
+}
+
+#[test]
+fn a_command_beyond_the_envelope_is_unsafe_and_not_sent() {
+    let at = (0.0, 0.0);
+    let cell = cell_with_cup(12, at, SimConfig::default());
+    let mut rig = rig(&cell);
+    let start = start_over(at, 140.0, 0.0, 0.0);
+    rig.move_to(start).expect("reachable");
+    // The envelope forbids going lower than 5 mm below the start; the servo
+    // must descend about 37 mm to reach w = 155 px.
+    let config = ServoConfig {
+        envelope: Envelope {
+            min: WorldPose::new(-200.0, -200.0, start.z - 5.0, -3.2),
+            max: WorldPose::new(200.0, 200.0, 320.0, 3.2),
+        },
+        ..ServoConfig::default()
+    };
+    let p = positioner(Strategy::VisualServo).with_config(config);
+    let moves_before = cell.moves();
+    let run = p.run(&mut rig, &p.default_desired(DESIRED_W)).expect("no hardware error");
+    let Outcome::Unsafe { rejected, iterations } = run.outcome else {
+        panic!("expected Unsafe, got {}", run.outcome);
+    };
+    assert!(rejected.z < start.z - 5.0);
+    assert_eq!(cell.moves() - moves_before, iterations as u64, "refused move not sent");
+    assert!(cell.encoder_pose().z >= start.z - 5.0);
+}
+
+#[test]
+fn an_arm_fault_mid_run_surfaces_with_its_kind() {
+    let at = (0.0, 0.0);
+    let config = SimConfig {
+        faults: Faults {
+            // Move 1 is the test's own start move; the run's second move faults.
+            arm_fault_at_move: Some(3),
+            ..Faults::default()
+        },
+        ..SimConfig::default()
+    };
+    let cell = cell_with_cup(13, at, config);
+    let mut rig = rig(&cell);
+    rig.move_to(start_over(at, 150.0, 30.0, 25.0))
+        .expect("reachable");
+    let p = positioner(Strategy::VisualServo);
+    let error = p
+        .run(&mut rig, &p.default_desired(DESIRED_W))
+        .expect_err("the arm faults");
+    assert_eq!(error.hardware_kind(), Some(ErrorKind::Fault));
+    assert!(matches!(
+        error,
+        Error::Hardware {
+            device: vgr::Device::Arm,
+            ..
+        }
+    ));
+    assert!(std::error::Error::source(&error).is_some(), "cause kept");
+}
+
+#[test]
+fn dropped_frames_are_retried() {
+    let at = (0.0, 0.0);
+    let mut config = SimConfig::default();
+    config.faults.eye.dropped = vec![2, 3];
+    let cell = cell_with_cup(14, at, config);
+    let mut rig = rig(&cell);
+    rig.move_to(start_over(at, 120.0, 20.0, 10.0))
+        .expect("reachable");
+    let p = positioner(Strategy::VisualServo);
+    let run = p.run(&mut rig, &p.default_desired(DESIRED_W)).expect("timeouts retried");
+    assert!(run.is_converged(), "{}", run.outcome);
+}
+
+/// An estimator that reports NaN: a broken vision stage.
+struct NanEstimator;
+
+impl StateEstimator for NanEstimator {
+    fn estimate(&self, _: &GrayImage, _: &GrayImage) -> Result<ImageState, VisionError> {
+        Ok(ImageState::new(f64::NAN, 240.0, 155.0, 0.0))
+    }
+}
+
+#[test]
+fn nan_measurements_are_rejected() {
+    let cell = cell_with_cup(15, (0.0, 0.0), SimConfig::default());
+    let mut rig = rig(&cell);
+    let p = Positioner::new(Strategy::VisualServo, ServoGeometry::default(), NanEstimator);
+    let moves_before = cell.moves();
+    let error = p
+        .run(&mut rig, &p.default_desired(DESIRED_W))
+        .expect_err("NaN refused");
+    assert!(matches!(error, Error::Servo(ServoError::NotFinite { .. })), "{error}");
+    assert_eq!(cell.moves(), moves_before, "nothing moved");
+}

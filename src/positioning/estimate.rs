@@ -22,13 +22,28 @@ impl<T: StateEstimator + ?Sized> StateEstimator for &T {
 ///
 /// θ is turned into the kinematics convention (counter-clockwise as
 /// displayed): vision measures from +x toward +y, so `θ = −orientation`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct VisionEstimator {
     /// How the eye-in-hand target is found.
     pub eye: TargetConfig,
     /// How the side-camera gap is measured.
     pub side: SideGapConfig,
+}
+
+impl Default for VisionEstimator {
+    /// vgr-vision's defaults, except the size filter's upper bound: the
+    /// thesis' 20 000 px suits its lens, but the default simulated cup fills
+    /// about 40 000 px at the grasping height (w = 155 px), so up to 150 000 px
+    /// (half the 640×480 frame) is accepted.
+    fn default() -> Self {
+        let mut eye = TargetConfig::default();
+        eye.filter.max_area = 150_000;
+        Self {
+            eye,
+            side: SideGapConfig::default(),
+        }
+    }
 }
 
 impl StateEstimator for VisionEstimator {

@@ -58,7 +58,8 @@ pub fn line_chart(
         if !y_min.is_finite() {
             y_min = 0.0;
         }
-        let mut chart = ChartBuilder::on(&root)
+        let mut builder = ChartBuilder::on(&root);
+        let chart = builder
             .caption(title, ("sans-serif", 22))
             .margin(14)
             .x_label_area_size(44)
@@ -76,8 +77,7 @@ pub fn line_chart(
                 .draw()?;
             for (i, s) in series.iter().enumerate() {
                 let c = PALETTE[i % PALETTE.len()];
-                let pts: Vec<(f64, f64)> =
-                    s.points.iter().map(|&(x, y)| (x, y.max(lo))).collect();
+                let pts: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (x, y.max(lo))).collect();
                 chart
                     .draw_series(LineSeries::new(pts, style(c)))?
                     .label(s.name.as_str())

@@ -15,8 +15,7 @@ mod rig;
 mod run;
 
 pub use calibrate::{
-    CalibrationRecording, CalibrationSample, GridSpec, ReferenceSearch, find_reference,
-    record_samples,
+    Calibration, CalibrationPlan, GridSpec, ReferenceSearch, find_reference, record_samples,
 };
 pub use estimate::{StateEstimator, VisionEstimator};
 pub use rig::Rig;

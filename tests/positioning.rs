@@ -218,3 +218,44 @@ fn nan_measurements_are_rejected() {
     );
     assert_eq!(cell.moves(), moves_before, "nothing moved");
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+    use vgr::servo::Strategy;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(16))]
+
+        /// Any desired state: a typed error for a non-finite one, otherwise
+        /// a run that ends with an outcome and never leaves the envelope.
+        #[test]
+        fn any_desired_state_gives_an_outcome_or_a_typed_error(
+            u in prop_oneof![Just(f64::NAN), -500.0f64..1200.0],
+            v in -500.0f64..1000.0,
+            w in prop_oneof![Just(f64::INFINITY), -100.0f64..600.0],
+            dx in -30.0f64..30.0,
+        ) {
+            let at = (0.0, 0.0);
+            let cell = cell_with_cup(40, at, SimConfig::default());
+            let mut rig = rig(&cell);
+            rig.move_to(start_over(at, 140.0, dx, 0.0)).expect("reachable");
+            let p = positioner(Strategy::VisualServo).with_config(ServoConfig {
+                max_iterations: 6,
+                ..ServoConfig::default()
+            });
+            let desired = ImageState::new(u, v, w, 0.0);
+            match p.run(&mut rig, &desired) {
+                Ok(run) => {
+                    prop_assert!(desired.is_finite());
+                    prop_assert!(run.iterations() <= 6);
+                    prop_assert!(p.config.envelope.contains(&cell.encoder_pose()));
+                }
+                Err(e) => prop_assert!(
+                    !desired.is_finite() || matches!(e, Error::Servo(_)),
+                    "unexpected error {e}"
+                ),
+            }
+        }
+    }
+}

@@ -134,28 +134,32 @@ impl GainSchedule {
 
     /// Gains tuned for one strategy (the thesis' future-work item, §9.2).
     ///
-    /// Tuning method: a grid search over `Kp ∈ {0.6, 0.7, 0.8, 0.9, 1.0}` and
-    /// `Kd ∈ {0, 0.05, 0.1}` (same on every axis) against a linear plant whose
-    /// gain error runs over 0.8–1.2, from starts of the size each strategy
-    /// leaves for the servo (visual servo: 10–180 px; look-and-move: about
-    /// 30 px; neural: about 10 px), keeping the setting with the fewest
-    /// median iterations whose worst case still converges, then checked on
-    /// the simulated cell with `examples/positioning.rs`. Derivative action
-    /// never helped: on a position-commanded plant it only adds the
-    /// alternating mode (module docs). The high set keeps a margin below
-    /// dead-beat for far starts, where the Jacobian's depth estimate and the
-    /// perspective are least accurate; the low set is close to dead-beat
-    /// because near the goal the linear model is good and every iteration
-    /// costs a camera cycle.
+    /// Tuning method: a grid search on the default simulated cell over
+    /// `Kp_high, Kp_low ∈ {0.7, 0.8, 0.9, 1.0}` and `Kd_high ∈ {0, 0.1}`
+    /// (the same on every axis), 30 seeded cup starts 110–210 mm above the
+    /// cup and up to ±30 mm off centre, servoing to ±5 px with the derived
+    /// Jacobian of the nominal camera; the setting with the fewest mean
+    /// iterations and no failure wins, and the linear-plant tests check that
+    /// it still converges for a ±20 % Jacobian gain error.
+    ///
+    /// Results (mean iterations, all converged): visual servoing 2.97 at
+    /// (0.7, 0.7), 2.37 at (0.8, 0.8), **1.87 at (0.9, 1.0)**; `Kd = 0.1`
+    /// never helped (on a position-commanded plant it only adds the
+    /// alternating mode, see the module docs). Both hybrids were insensitive
+    /// over the whole grid (look-and-move 1.50–1.57, neural 1.27–1.33: after
+    /// the computed move the servo makes at most one step), so they take
+    /// (0.9, 0.9): a margin below dead-beat for a less accurate computed move.
+    /// With Table 1 scaled ([`GainSchedule::thesis`]) visual servoing needs
+    /// about 9 iterations, as in the thesis.
     pub fn for_strategy(strategy: crate::Strategy) -> Self {
         match strategy {
             crate::Strategy::VisualServo => Self {
-                high: Gains::uniform(0.8, 0.0),
-                low: Gains::uniform(0.9, 0.0),
+                high: Gains::uniform(0.9, 0.0),
+                low: Gains::uniform(1.0, 0.0),
                 switch_px: 15.0,
             },
             crate::Strategy::LookAndMoveHybrid | crate::Strategy::NeuralHybrid => Self {
-                high: Gains::uniform(0.85, 0.0),
+                high: Gains::uniform(0.9, 0.0),
                 low: Gains::uniform(0.9, 0.0),
                 switch_px: 15.0,
             },

@@ -224,6 +224,13 @@ impl Positioner {
 
     /// The grasping state of thesis §8.3: the target centred in the
     /// eye-in-hand image (the nominal principal point) and `w_px` in the side view.
+    ///
+    /// The thesis' 155 px suits the default simulated cell: at the side
+    /// camera's 1.5 px/mm it puts the fingertips about 105–110 mm above the
+    /// part top (perspective of the rim adds a little), the eye-in-hand
+    /// camera then sees a 70 mm cup about 250 px across with room around it,
+    /// and the fingertips stay inside the side camera's view up to about
+    /// 110 mm higher, which leaves room for the calibration boxes.
     pub fn default_desired(&self, w_px: f64) -> ImageState {
         ImageState::new(self.geometry.cx, self.geometry.cy, w_px, 0.0)
     }

@@ -6,7 +6,7 @@ use vgr::Error;
 use vgr::hal::{ErrorKind, WorldPose};
 use vgr::kinematics::{ImageState, ServoGeometry};
 use vgr::positioning::{Positioner, Rig, StateEstimator, VisionEstimator};
-use vgr::servo::{Envelope, Outcome, ServoConfig, ServoError, Strategy};
+use vgr::servo::{Envelope, Outcome, Phase, ServoConfig, ServoError, Strategy};
 use vgr::sim::{Faults, LibraryPart, PartPose, SimArm, SimCamera, SimCell, SimConfig};
 use vgr::vision::VisionError;
 
@@ -75,6 +75,36 @@ fn visual_servo_converges_onto_the_cup_from_known_starts() {
         assert!(run.iterations() <= 10, "{} iterations", run.iterations());
         assert_eq!(run.trace.records.len(), run.iterations() + 1);
     }
+}
+
+#[test]
+fn the_gains_switch_inside_the_fifteen_pixel_square_on_the_cell() {
+    let at = (10.0, 10.0);
+    let cell = cell_with_cup(16, at, SimConfig::default());
+    let mut rig = rig(&cell);
+    rig.move_to(start_over(at, 170.0, 28.0, -20.0))
+        .expect("reachable");
+    let p = positioner(Strategy::VisualServo).with_gains(vgr::servo::GainSchedule::thesis());
+    let run = p
+        .run(&mut rig, &p.default_desired(DESIRED_W))
+        .expect("runs");
+    assert!(run.is_converged(), "{}", run.outcome);
+    let (mut coarse, mut fine) = (0, 0);
+    for record in run.trace.records.iter().filter(|r| r.commanded.is_some()) {
+        let e = record.error.expect("measured");
+        let inside = e.u.abs() <= 15.0 && e.v.abs() <= 15.0;
+        let expected = if inside { Phase::Fine } else { Phase::Coarse };
+        assert_eq!(record.phase, expected, "error {e:?}");
+        if inside {
+            fine += 1;
+        } else {
+            coarse += 1;
+        }
+    }
+    assert!(
+        coarse > 0 && fine > 0,
+        "both phases used: {coarse} coarse, {fine} fine"
+    );
 }
 
 #[test]

@@ -70,11 +70,12 @@ pub struct Blob {
     /// holes included.
     pub perimeter: u64,
     /// Length of the outer contour in px: the 8-connected chain code through
-    /// the outer boundary pixels, axis steps 1 and diagonal steps √2, scaled by
-    /// Kulpa's factor π(1 + √2)/8 (the mean over orientations of the chain's
-    /// overestimate), plus π for the half pixel between the pixel-centre
-    /// contour and the true edge (an outward offset d lengthens a closed curve
-    /// by 2πd). A digital disc of radius r reads ≈ 2πr.
+    /// the outer boundary pixels, with the corrected weights of Vossepoel and
+    /// Smeulders (0.980 per axis step, 1.406 per diagonal step, −0.091 per
+    /// corner; plain 1 and √2 overestimate by up to 8 %), plus π for the half
+    /// pixel between the pixel-centre contour and the true edge (an outward
+    /// offset d lengthens a closed curve by 2πd). A digital disc of radius r
+    /// reads 2πr within about 0.3 %.
     pub perimeter_length: f64,
     /// Centre of area (x̄, ȳ) (items 4–5).
     pub centroid: (f64, f64),
@@ -93,15 +94,18 @@ pub struct Blob {
 
 impl Blob {
     /// Compactness `p²/(4πA)` (Eq. 43) from [`Blob::perimeter_length`]: 1 for a
-    /// disc, larger for anything else.
+    /// disc, larger for anything else. Digital discs read 1.000 ± 0.006; the
+    /// isoperimetric inequality says no shape is below 1, so estimator noise
+    /// under 1 is clamped to 1.
     pub fn compactness(&self) -> f64 {
-        self.perimeter_length * self.perimeter_length / (4.0 * PI * self.area as f64)
+        let c = self.perimeter_length * self.perimeter_length / (4.0 * PI * self.area as f64);
+        if c.is_nan() { c } else { c.max(1.0) }
     }
 
     /// Circularity `4πA/p²`, the inverse of [`Blob::compactness`]: 1 for a
     /// disc; §3.2 calls a blob above 0.8 a circle.
     pub fn circularity(&self) -> f64 {
-        4.0 * PI * self.area as f64 / (self.perimeter_length * self.perimeter_length)
+        1.0 / self.compactness()
     }
 
     /// Squareness `4√A / p` (§3.2: for a square √A equals a quarter of the
@@ -134,18 +138,18 @@ impl Blob {
 }
 
 /// Accumulates a blob's features while the brushfire visits its pixels.
-/// Sums are relative to the seed so they stay exact in `i64` for any image
-/// up to 2³¹ pixels a side.
+/// Sums are relative to the seed and kept in `i128`, so they are exact for
+/// any image that fits in memory.
 #[derive(Debug, Clone)]
 pub(crate) struct Accumulator {
     seed: (u32, u32),
     area: u64,
     perimeter: u64,
-    sx: i64,
-    sy: i64,
-    sxx: i64,
-    syy: i64,
-    sxy: i64,
+    sx: i128,
+    sy: i128,
+    sxx: i128,
+    syy: i128,
+    sxy: i128,
     bbox: BoundingBox,
     touches_border: bool,
 }
@@ -171,19 +175,28 @@ impl Accumulator {
         }
     }
 
-    #[inline]
-    pub fn add(&mut self, x: u32, y: u32, on_boundary: bool, on_border: bool) {
-        let dx = i64::from(x) - i64::from(self.seed.0);
-        let dy = i64::from(y) - i64::from(self.seed.1);
-        self.area += 1;
-        self.perimeter += u64::from(on_boundary);
-        self.sx += dx;
-        self.sy += dy;
-        self.sxx += dx * dx;
-        self.syy += dy * dy;
-        self.sxy += dx * dy;
-        self.bbox.left = self.bbox.left.min(x);
-        self.bbox.right = self.bbox.right.max(x);
+    /// Adds the run of pixels `xl..=xr` in row `y`, `boundary` of which are
+    /// boundary pixels. Power sums of the run in closed form.
+    pub fn add_run(&mut self, y: u32, xl: u32, xr: u32, boundary: u64, on_border: bool) {
+        // Σ_{i=a}^{b} i² = P(b) − P(a − 1) with P(k) = k(k + 1)(2k + 1)/6, an
+        // identity for every integer k, negative included.
+        fn p2(k: i128) -> i128 {
+            k * (k + 1) * (2 * k + 1) / 6
+        }
+        let a = i128::from(xl) - i128::from(self.seed.0);
+        let b = i128::from(xr) - i128::from(self.seed.0);
+        let dy = i128::from(y) - i128::from(self.seed.1);
+        let n = b - a + 1;
+        let sum_x = (a + b) * n / 2;
+        self.area += n as u64;
+        self.perimeter += boundary;
+        self.sx += sum_x;
+        self.sy += n * dy;
+        self.sxx += p2(b) - p2(a - 1);
+        self.syy += n * dy * dy;
+        self.sxy += sum_x * dy;
+        self.bbox.left = self.bbox.left.min(xl);
+        self.bbox.right = self.bbox.right.max(xr);
         self.bbox.bottom = self.bbox.bottom.max(y);
         self.touches_border |= on_border;
     }

@@ -26,10 +26,10 @@ pub(crate) fn nonzero_bbox(image: &GrayImage) -> Option<(u32, u32, u32, u32)> {
     }
     let mut bbox: Option<(u32, u32, u32, u32)> = None;
     for (y, row) in image.as_raw().chunks_exact(width).enumerate() {
-        let Some(first) = row.iter().position(|&p| p != 0) else {
+        let Some(first) = first_nonzero(row) else {
             continue;
         };
-        let last = row.iter().rposition(|&p| p != 0).unwrap_or(first);
+        let last = last_nonzero(row).unwrap_or(first);
         let (first, last, y) = (first as u32, last as u32, y as u32);
         bbox = Some(match bbox {
             None => (first, y, last, y),
@@ -37,6 +37,44 @@ pub(crate) fn nonzero_bbox(image: &GrayImage) -> Option<(u32, u32, u32, u32)> {
         });
     }
     bbox
+}
+
+/// 16 bytes as one word, so empty stretches are skipped 16 pixels at a time
+/// (a byte-wise scan was most of `fill_holes`' time on a 640×480 frame).
+fn word(chunk: &[u8]) -> u128 {
+    let mut bytes = [0u8; 16];
+    bytes.copy_from_slice(chunk);
+    u128::from_le_bytes(bytes)
+}
+
+fn first_nonzero(row: &[u8]) -> Option<usize> {
+    let mut chunks = row.chunks_exact(16);
+    let mut offset = 0;
+    for chunk in &mut chunks {
+        let w = word(chunk);
+        if w != 0 {
+            return Some(offset + w.trailing_zeros() as usize / 8);
+        }
+        offset += 16;
+    }
+    chunks
+        .remainder()
+        .iter()
+        .position(|&p| p != 0)
+        .map(|i| offset + i)
+}
+
+fn last_nonzero(row: &[u8]) -> Option<usize> {
+    let mut chunks = row.rchunks_exact(16);
+    let mut end = row.len();
+    for chunk in &mut chunks {
+        let w = word(chunk);
+        if w != 0 {
+            return Some(end - 1 - w.leading_zeros() as usize / 8);
+        }
+        end -= 16;
+    }
+    chunks.remainder().iter().rposition(|&p| p != 0)
 }
 
 impl Window {
@@ -127,34 +165,34 @@ pub(crate) fn fill_local_holes(mask: &mut [u8], width: usize, height: usize) {
     if width == 0 || height == 0 {
         return;
     }
-    let mut stack: Vec<usize> = Vec::new();
-    let seed = |i: usize, mask: &mut [u8], stack: &mut Vec<usize>| {
+    let mut stack: Vec<(usize, usize)> = Vec::new();
+    let seed = |x: usize, y: usize, mask: &mut [u8], stack: &mut Vec<(usize, usize)>| {
+        let i = y * width + x;
         if mask[i] == 0 {
             mask[i] = OUTSIDE;
-            stack.push(i);
+            stack.push((x, y));
         }
     };
     for x in 0..width {
-        seed(x, mask, &mut stack);
-        seed((height - 1) * width + x, mask, &mut stack);
+        seed(x, 0, mask, &mut stack);
+        seed(x, height - 1, mask, &mut stack);
     }
     for y in 0..height {
-        seed(y * width, mask, &mut stack);
-        seed(y * width + width - 1, mask, &mut stack);
+        seed(0, y, mask, &mut stack);
+        seed(width - 1, y, mask, &mut stack);
     }
-    while let Some(i) = stack.pop() {
-        let (x, y) = (i % width, i / width);
+    while let Some((x, y)) = stack.pop() {
         if x > 0 {
-            seed(i - 1, mask, &mut stack);
+            seed(x - 1, y, mask, &mut stack);
         }
         if x + 1 < width {
-            seed(i + 1, mask, &mut stack);
+            seed(x + 1, y, mask, &mut stack);
         }
         if y > 0 {
-            seed(i - width, mask, &mut stack);
+            seed(x, y - 1, mask, &mut stack);
         }
         if y + 1 < height {
-            seed(i + width, mask, &mut stack);
+            seed(x, y + 1, mask, &mut stack);
         }
     }
     for p in mask.iter_mut() {

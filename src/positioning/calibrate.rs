@@ -8,9 +8,9 @@ use std::sync::Arc;
 use vgr_hal::{Arm, Camera, WorldPose};
 use vgr_kinematics::{
     CalibrationSample, ImageState, LinearCalibration, NeuralCalibration, NeuralConfig, SampleBox,
-    TwoBoxWorkspace,
+    SideCamera, TwoBoxWorkspace,
 };
-use vgr_servo::{ServoConfig, Strategy};
+use vgr_servo::{ServoConfig, SideDepthScaling, Strategy};
 
 use super::rig::Rig;
 use super::run::Positioner;
@@ -112,6 +112,10 @@ pub struct CalibrationPlan {
     pub two_box: TwoBoxWorkspace,
     /// The network and its training.
     pub neural: NeuralConfig,
+    /// World `x` of the side camera (nominal), mm, for the perspective
+    /// correction of the computed move ([`SideDepthScaling`]); `None` turns
+    /// the correction off.
+    pub side_camera_x: Option<f64>,
 }
 
 impl Default for CalibrationPlan {
@@ -140,6 +144,7 @@ impl Default for CalibrationPlan {
                 seed: base.seed,
             },
             neural: NeuralConfig::default(),
+            side_camera_x: Some(SideCamera::default().position[0]),
         }
     }
 }
@@ -230,6 +235,8 @@ pub struct Calibration {
     pub network_samples: Vec<CalibrationSample>,
     /// Planned poses that were skipped (outside the envelope or not measurable).
     pub skipped: usize,
+    /// The side-camera perspective correction for these models.
+    pub side_depth: Option<SideDepthScaling>,
 }
 
 impl Calibration {
@@ -252,6 +259,15 @@ impl Calibration {
         let boxes = plan.two_box.sample(&reference_pose)?;
         let (network_samples, skipped_boxes) = record_samples(positioner, rig, &boxes)?;
         rig.move_to(reference_pose)?;
+        let side_depth = plan.side_camera_x.map(|side_camera_x| {
+            let o = positioner.geometry.mount_offset;
+            let (sin, cos) = reference_pose.theta.sin_cos();
+            SideDepthScaling {
+                side_camera_x,
+                reference_target_x: reference_pose.x + cos * o[0] - sin * o[1],
+                camera_offset: [o[0], o[1]],
+            }
+        });
         let linear = LinearCalibration::fit(&linear_samples, desired)?;
         let neural = NeuralCalibration::fit(&network_samples, desired, &plan.neural)?;
         Ok(Self {
@@ -263,14 +279,19 @@ impl Calibration {
             linear_samples,
             network_samples,
             skipped: skipped_grid + skipped_boxes,
+            side_depth,
         })
     }
 
-    /// `base` with both models and `strategy` (and its gain preset).
+    /// `base` with both models, their side-camera correction and `strategy`
+    /// (and its gain preset).
     pub fn positioner(&self, base: &Positioner, strategy: Strategy) -> Positioner {
-        base.clone()
+        let mut p = base
+            .clone()
             .with_strategy(strategy)
             .with_linear(self.linear.clone())
-            .with_neural(self.neural.clone())
+            .with_neural(self.neural.clone());
+        p.side_depth = self.side_depth;
+        p
     }
 }

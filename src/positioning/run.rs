@@ -7,7 +7,7 @@ use vgr_hal::{Arm, Camera, ErrorKind, Frame, WorldPose};
 use vgr_kinematics::{ComputedKinematics, ImageState, ServoGeometry};
 use vgr_servo::{
     Decision, GainSchedule, HybridPositioner, Observation, Outcome, PdServo, RunTrace, ServoConfig,
-    Strategy,
+    SideDepthScaling, Strategy,
 };
 use vgr_vision::VisionError;
 
@@ -150,6 +150,9 @@ pub struct Positioner {
     /// The state the calibrations were fitted for, when it differs from the
     /// desired state.
     pub reference: Option<ImageState>,
+    /// The side-camera perspective correction of the computed move (set by
+    /// [`Calibration::positioner`](super::Calibration::positioner)).
+    pub side_depth: Option<SideDepthScaling>,
     linear: Option<SharedKinematics>,
     neural: Option<SharedKinematics>,
     estimator: Arc<dyn StateEstimator + Send + Sync>,
@@ -184,6 +187,7 @@ impl Positioner {
             capture_retries: 2,
             lost_retries: 1,
             reference: None,
+            side_depth: None,
             linear: None,
             neural: None,
             estimator: Arc::new(estimator),
@@ -288,6 +292,9 @@ impl Positioner {
         }
         if let Some(reference) = self.reference {
             positioner = positioner.with_reference_state(reference);
+        }
+        if let Some(scaling) = self.side_depth {
+            positioner = positioner.with_side_depth_scaling(scaling);
         }
 
         // Simulated time: from the eye camera's frame clock when it has one,

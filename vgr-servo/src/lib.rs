@@ -25,5 +25,5 @@ pub use jacobian::{ConstantJacobian, FeatureJacobian};
 pub use pd::{FeatureError, PdServo, Phase, ServoCommand};
 pub use positioner::{
     Decision, HybridPositioner, IterationRecord, KinematicsSource, Observation, Outcome, RunTrace,
-    Strategy,
+    SideDepthScaling, Strategy,
 };

@@ -245,6 +245,45 @@ impl RunTrace {
 
 type Model<'k> = Box<dyn ComputedKinematics + 'k>;
 
+/// Corrects the computed move's `dz` for the side camera's perspective.
+///
+/// `w` is measured in side-camera pixels, whose size in mm grows with the
+/// target's distance from that camera (it looks along world `+x`). A
+/// calibration recorded with the target at one `x` turns a `w` error into
+/// millimetres at that distance; for a target elsewhere the same pixels
+/// mean `D / D_ref` times as much (`D` the target's distance from the side
+/// camera), so `dz` is scaled by that ratio. Without it a target 70 mm
+/// nearer or farther leaves about 12 % of the height error after the
+/// computed move (measured: 10–12 px of `w` from 90 px starts).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SideDepthScaling {
+    /// World `x` of the side camera's optical centre, mm.
+    pub side_camera_x: f64,
+    /// World `x` of the target while the calibration was recorded, mm.
+    pub reference_target_x: f64,
+    /// The eye-in-hand camera's offset from the tool point, tool frame
+    /// `(x, y)`, mm: at the goal the target lies under the camera.
+    pub camera_offset: [f64; 2],
+}
+
+impl SideDepthScaling {
+    /// The factor `D / D_ref` for a move ending at `goal` (1 when either
+    /// distance is not in front of the camera or not finite).
+    pub fn factor(&self, goal: &WorldPose) -> f64 {
+        let (sin, cos) = goal.theta.sin_cos();
+        let target_x = goal.x + cos * self.camera_offset[0] - sin * self.camera_offset[1];
+        let depth = target_x - self.side_camera_x;
+        let reference = self.reference_target_x - self.side_camera_x;
+        let factor = depth / reference;
+        if depth > 1.0 && reference > 1.0 && factor.is_finite() {
+            factor
+        } else {
+            1.0
+        }
+    }
+}
+
 /// The hybrid positioner: one computed move, then PD servoing.
 ///
 /// The calibrations answer "the offset that brings the target to the state
@@ -288,6 +327,7 @@ pub struct HybridPositioner<'k, J> {
     primary: Option<Model<'k>>,
     fallback: Option<Model<'k>>,
     reference: Option<ImageState>,
+    side_scaling: Option<SideDepthScaling>,
     trace: RunTrace,
     moves: usize,
     rising: usize,
@@ -313,6 +353,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
             primary: None,
             fallback: None,
             reference: None,
+            side_scaling: None,
             trace: RunTrace {
                 strategy,
                 desired,
@@ -367,6 +408,13 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
     /// not the desired state.
     pub fn with_reference_state(mut self, reference: ImageState) -> Self {
         self.reference = Some(reference);
+        self
+    }
+
+    /// Scales the computed move's `dz` for the side camera's perspective
+    /// (see [`SideDepthScaling`]).
+    pub fn with_side_depth_scaling(mut self, scaling: SideDepthScaling) -> Self {
+        self.side_scaling = Some(scaling);
         self
     }
 
@@ -459,7 +507,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
 
         let computed = self.moves == 0 && self.strategy != Strategy::VisualServo;
         let (offset, phase, source) = if computed {
-            let (offset, source) = self.computed_offset(&state, pose.theta)?;
+            let (offset, source) = self.computed_offset(&state, &pose)?;
             (offset, Phase::LookAndMove, Some(source))
         } else {
             self.servo.set_heading(pose.theta);
@@ -543,8 +591,9 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
     fn computed_offset(
         &self,
         state: &ImageState,
-        heading: f64,
+        pose: &WorldPose,
     ) -> Result<(WorldOffset, KinematicsSource), ServoError> {
+        let heading = pose.theta;
         let primary = self
             .primary
             .as_ref()
@@ -579,6 +628,9 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
         let config = self.servo.config();
         if !config.control_theta {
             offset.dtheta = 0.0;
+        }
+        if let Some(scaling) = self.side_scaling {
+            offset.dz *= scaling.factor(&(*pose + offset));
         }
         let (offset, _) = limit_offset(offset, config.max_computed_move_mm, std::f64::consts::PI);
         Ok((offset, source))

@@ -6,7 +6,8 @@ use proptest::prelude::*;
 use vgr_kinematics::{ComputedKinematics, ImageState, KinematicsError, WorldOffset, WorldPose};
 use vgr_servo::{
     ConstantJacobian, Decision, Envelope, GainSchedule, Gains, HybridPositioner, KinematicsSource,
-    Observation, Outcome, PdServo, Phase, ServoConfig, ServoError, Strategy, THESIS_GAIN_SCALE,
+    Observation, Outcome, PdServo, Phase, ServoConfig, ServoError, SideDepthScaling, Strategy,
+    THESIS_GAIN_SCALE,
 };
 
 const DESIRED: ImageState = ImageState::new(319.5, 239.5, 155.0, 0.0);
@@ -283,6 +284,51 @@ fn a_different_desired_state_is_reached_through_the_reference_correction() {
         (pose.z - (GOAL.z + 20.0)).abs() < 1e-9,
         "30 px at 1.5 px/mm: {pose:?}"
     );
+}
+
+#[test]
+fn side_depth_scaling_stretches_the_computed_height_change() {
+    // A model that always asks for the same move: 20 mm along x, 30 mm down.
+    struct Fixed;
+    impl ComputedKinematics for Fixed {
+        fn target_offset(&self, _: &ImageState) -> Result<WorldOffset, KinematicsError> {
+            Ok(WorldOffset::new(20.0, 0.0, -30.0, 0.0))
+        }
+    }
+    let scaling = SideDepthScaling {
+        side_camera_x: -600.0,
+        reference_target_x: 0.0,
+        camera_offset: [40.0, 0.0],
+    };
+    // Goal tool x = 0 + 20, target under the camera at x = 60: 660 / 600.
+    let pose = WorldPose::new(0.0, 0.0, 200.0, 0.0);
+    let s = servo(GainSchedule::thesis(), ServoConfig::default());
+    let mut p = HybridPositioner::look_and_move(s, DESIRED, Fixed).with_side_depth_scaling(scaling);
+    let decision = p
+        .step(Observation {
+            pose,
+            state: Some(ImageState::new(
+                DESIRED.u + 50.0,
+                DESIRED.v,
+                DESIRED.w + 60.0,
+                0.0,
+            )),
+            time_s: 0.0,
+        })
+        .expect("valid");
+    let Decision::Move { target, .. } = decision else {
+        panic!("expected a move, got {decision:?}");
+    };
+    assert!((target.x - 20.0).abs() < 1e-12);
+    assert!(
+        (target.z - (200.0 - 30.0 * 660.0 / 600.0)).abs() < 1e-9,
+        "{target:?}"
+    );
+    // Turned by 90°, the camera offset points along +y: the target x is the goal x.
+    let turned = WorldPose::new(20.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2);
+    assert!((scaling.factor(&turned) - 620.0 / 600.0).abs() < 1e-9);
+    // Behind the side camera: no scaling.
+    assert_eq!(scaling.factor(&WorldPose::new(-700.0, 0.0, 0.0, 0.0)), 1.0);
 }
 
 #[test]

@@ -8,6 +8,10 @@
 //! * [`Positioner`]: strategy, gains, limits and models; [`Positioner::run`]
 //!   drives the rig until the hybrid positioner finishes and returns a
 //!   [`PositioningRun`] with every iteration.
+//! * [`Calibration::record_and_fit`]: the calibration routine (reference by
+//!   servoing, the linear grid and the two-box set recorded by moving the
+//!   arm, both fits); [`Calibration::positioner`] hands out positioners that
+//!   use the fitted models.
 
 mod calibrate;
 mod estimate;

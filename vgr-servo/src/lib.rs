@@ -9,7 +9,11 @@
 //! * [`ServoConfig`]: tolerances, iteration limit, step limit, [`Envelope`].
 //! * [`HybridPositioner`]: [`Strategy`], phases LookAndMove → Coarse → Fine →
 //!   Converged, typed [`Outcome`]s, every iteration in a [`RunTrace`].
-//! * [`FeatureJacobian`]: the geometry boundary (the inverse interaction matrix).
+//! * [`FeatureJacobian`]: the geometry boundary (the inverse interaction
+//!   matrix); implemented for vgr-kinematics' `ServoGeometry` (the derived
+//!   4-DOF matrix) and for a [`ConstantJacobian`].
+//! * [`SideDepthScaling`]: the side camera's perspective correction of the
+//!   computed move.
 
 mod config;
 mod error;

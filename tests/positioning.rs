@@ -108,6 +108,37 @@ fn the_gains_switch_inside_the_fifteen_pixel_square_on_the_cell() {
 }
 
 #[test]
+fn theta_is_regulated_when_asked() {
+    // The backing plate is a rectangle: its inertial axis defines θ.
+    let cell = SimCell::new(SimConfig::default(), 17).expect("valid config");
+    let part = LibraryPart::BackingPlate.part();
+    let height = part.height();
+    cell.place_part(part, PartPose::new(0.0, 0.0, 0.5))
+        .expect("on the table");
+    let mut rig = rig(&cell);
+    rig.move_to(WorldPose::new(-30.0, 8.0, height + 160.0, 0.2))
+        .expect("reachable");
+    let config = ServoConfig {
+        control_theta: true,
+        ..ServoConfig::default()
+    };
+    let p = positioner(Strategy::VisualServo).with_config(config);
+    // Desired: the plate's long axis along image u (θ = 0).
+    let run = p
+        .run(&mut rig, &p.default_desired(DESIRED_W))
+        .expect("runs");
+    assert!(run.is_converged(), "{}", run.outcome);
+    let e = run.outcome.error().expect("converged");
+    assert!(e.theta.abs() <= config.tolerance_rad);
+    // Ground truth: the camera heading (tool θ + mount yaw) now matches the
+    // plate's axis modulo π.
+    let truth = cell.true_arm_pose().theta + cell.true_eye_camera().mount.yaw;
+    let folded = (truth - 0.5 + std::f64::consts::FRAC_PI_2).rem_euclid(std::f64::consts::PI)
+        - std::f64::consts::FRAC_PI_2;
+    assert!(folded.abs() < 0.06, "heading {truth:.3} vs plate 0.5");
+}
+
+#[test]
 fn a_vanished_target_ends_the_run_target_lost() {
     let at = (0.0, 0.0);
     let config = SimConfig {

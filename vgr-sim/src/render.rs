@@ -22,9 +22,15 @@ use crate::geometry::{P2, Rigid2};
 use crate::raster::{Coverage, Rasterizer};
 use crate::world::{PartLocation, PartState};
 
-/// Reusable buffers, so a frame allocates only its output image.
+/// Reusable buffers, so a frame allocates only its output image. One per
+/// camera: the albedo buffer keeps its background value between frames and
+/// only the rectangle the last frame painted is reset.
 #[derive(Debug, Default)]
 pub(crate) struct RenderScratch {
+    /// Background value the albedo holds outside `dirty`.
+    base: f32,
+    /// Pixel rectangle `[x0, y0, x1, y1)` painted since the last reset.
+    dirty: Option<[usize; 4]>,
     raster: Rasterizer,
     cov_a: Coverage,
     cov_b: Coverage,
@@ -32,6 +38,39 @@ pub(crate) struct RenderScratch {
     world: Vec<P2>,
     poly: Vec<[f32; 2]>,
     points: Vec<[f32; 2]>,
+}
+
+impl RenderScratch {
+    /// Makes `albedo` a `width` × `height` buffer of `base`, touching only
+    /// what the last frame painted when the size and base are unchanged.
+    fn reset(&mut self, width: usize, height: usize, base: f32) {
+        if self.albedo.len() != width * height || self.base != base {
+            self.albedo.clear();
+            self.albedo.resize(width * height, base);
+            self.base = base;
+        } else if let Some([x0, y0, x1, y1]) = self.dirty {
+            for row in y0..y1 {
+                self.albedo[row * width + x0..row * width + x1].fill(base);
+            }
+        }
+        self.dirty = None;
+    }
+}
+
+fn mark(dirty: &mut Option<[usize; 4]>, cov: &Coverage) {
+    if cov.w == 0 || cov.h == 0 {
+        return;
+    }
+    let r = [cov.x0, cov.y0, cov.x0 + cov.w, cov.y0 + cov.h];
+    *dirty = Some(match *dirty {
+        None => r,
+        Some(d) => [
+            d[0].min(r[0]),
+            d[1].min(r[1]),
+            d[2].max(r[2]),
+            d[3].max(r[3]),
+        ],
+    });
 }
 
 /// Nearest depth rendered, mm: a part closer to the camera than this is skipped.
@@ -165,7 +204,14 @@ fn transform_ring(r: &Rigid2, ring: &[P2], out: &mut Vec<P2>) {
 }
 
 /// `dst = dst · (1 − a) + value · a` over the coverage.
-fn composite(albedo: &mut [f32], width: usize, cov: &Coverage, value: f32) {
+fn composite(
+    albedo: &mut [f32],
+    dirty: &mut Option<[usize; 4]>,
+    width: usize,
+    cov: &Coverage,
+    value: f32,
+) {
+    mark(dirty, cov);
     for row in 0..cov.h {
         let src = &cov.data[row * cov.w..(row + 1) * cov.w];
         let start = (cov.y0 + row) * width + cov.x0;
@@ -257,8 +303,9 @@ impl SplitMix64 {
 /// to far below a gray level.
 const LIGHT_STEP: usize = 32;
 
-/// Writes `albedo · light + noise` as 8-bit pixels. `light(v)` gives the
-/// brightness factor along row `v` as `(n0 + n1·u) / (d0 + d1·u)`.
+/// Writes `albedo · light + noise` as 8-bit pixels in one pass per row.
+/// `light(v)` gives the brightness factor along row `v` as
+/// `(n0 + n1·u) / (d0 + d1·u)`.
 fn finish(
     albedo: &[f32],
     width: usize,
@@ -268,37 +315,44 @@ fn finish(
     light: impl Fn(usize) -> Option<([f32; 2], [f32; 2])>,
 ) -> GrayImage {
     let mut out = vec![0u8; width * height];
-    let table = noise_table(sigma);
+    let table = if sigma > 0.0 {
+        noise_table(sigma)
+    } else {
+        [0.0; 256]
+    };
     let mut fast = SplitMix64(rng.next_u64());
-    let mut row_buf = vec![0.0f32; width];
     for v in 0..height {
         let row = &albedo[v * width..(v + 1) * width];
         let dst = &mut out[v * width..(v + 1) * width];
-        row_buf.copy_from_slice(row);
-        if let Some(([n0, n1], [d0, d1])) = light(v) {
-            let at = |u: usize| {
+        let lit = light(v);
+        let at = |u: usize| match lit {
+            Some(([n0, n1], [d0, d1])) => {
                 let uf = u as f32;
                 ((n0 + n1 * uf) / (d0 + d1 * uf)).clamp(0.2, 2.0)
-            };
-            for (k, chunk) in row_buf.chunks_mut(LIGHT_STEP).enumerate() {
-                let u0 = k * LIGHT_STEP;
-                let (l0, l1) = (at(u0), at(u0 + LIGHT_STEP));
-                let step = (l1 - l0) / LIGHT_STEP as f32;
-                for (i, a) in chunk.iter_mut().enumerate() {
-                    *a *= l0 + step * i as f32;
+            }
+            None => 1.0,
+        };
+        for (k, (src, dst)) in row
+            .chunks(LIGHT_STEP)
+            .zip(dst.chunks_mut(LIGHT_STEP))
+            .enumerate()
+        {
+            let u0 = k * LIGHT_STEP;
+            let l0 = at(u0);
+            let step = (at(u0 + LIGHT_STEP) - l0) / LIGHT_STEP as f32;
+            for (j, (s8, d8)) in src.chunks(8).zip(dst.chunks_mut(8)).enumerate() {
+                let bytes = if sigma > 0.0 {
+                    fast.next().to_le_bytes()
+                } else {
+                    [0; 8]
+                };
+                let base = l0 + step * (8 * j) as f32;
+                for (i, ((&a, d), b)) in s8.iter().zip(d8.iter_mut()).zip(bytes).enumerate() {
+                    let value = a * (base + step * i as f32) + table[usize::from(b)];
+                    // `as` saturates (and maps NaN to 0): no clamp needed.
+                    *d = (value + 0.5) as u8;
                 }
             }
-        }
-        if sigma > 0.0 {
-            for chunk in row_buf.chunks_mut(8) {
-                let bytes = fast.next().to_le_bytes();
-                for (a, b) in chunk.iter_mut().zip(bytes) {
-                    *a += table[usize::from(b)];
-                }
-            }
-        }
-        for (d, &a) in dst.iter_mut().zip(&row_buf) {
-            *d = (a + 0.5).clamp(0.0, 255.0) as u8;
         }
     }
     GrayImage::from_raw(width as u32, height as u32, out).expect("buffer has width × height bytes")
@@ -329,9 +383,9 @@ pub(crate) fn render_eye(
     let (width, height) = (cam.width as usize, cam.height as usize);
     let view = EyeView::new(cam, tool);
     let table = f32::from(cfg.table.gray);
-    scratch.albedo.clear();
-    scratch.albedo.resize(width * height, table);
+    scratch.reset(width, height, table);
     let RenderScratch {
+        dirty,
         raster,
         cov_a,
         cov_b,
@@ -354,7 +408,13 @@ pub(crate) fn render_eye(
             continue;
         }
         raster.fill(width, height, cov_a);
-        composite(albedo, width, cov_a, gray * cfg.eye.wall_shade as f32);
+        composite(
+            albedo,
+            dirty,
+            width,
+            cov_a,
+            gray * cfg.eye.wall_shade as f32,
+        );
         // The table seen through each hole.
         for hole in outline.holes() {
             transform_ring(&r, hole, world);
@@ -368,6 +428,7 @@ pub(crate) fn render_eye(
                 raster.add(poly, true);
             }
             raster.fill(width, height, cov_b);
+            mark(dirty, cov_a);
             for row in 0..cov_a.h {
                 for col in 0..cov_a.w {
                     let (x, y) = (cov_a.x0 + col, cov_a.y0 + row);
@@ -389,7 +450,7 @@ pub(crate) fn render_eye(
                 }
             }
             raster.fill(width, height, cov_a);
-            composite(albedo, width, cov_a, gray);
+            composite(albedo, dirty, width, cov_a, gray);
         }
     }
     if let Some(o) = occlusion {
@@ -397,7 +458,7 @@ pub(crate) fn render_eye(
         let [u0, v0, u1, v1] = o.rect.map(|v| v as f32);
         raster.add(&[[u0, v0], [u1, v0], [u1, v1], [u0, v1]], true);
         raster.fill(width, height, cov_a);
-        composite(albedo, width, cov_a, f32::from(o.gray));
+        composite(albedo, dirty, width, cov_a, f32::from(o.gray));
     }
     // Lighting 1 + gx·X + gy·Y at the table point under each pixel: with the
     // ray r(u, v) = r0 + u·ru + v·rv and the camera centre c, the table point
@@ -495,11 +556,9 @@ pub(crate) fn render_side(
     let cam = &sc.camera;
     let (width, height) = (cam.width as usize, cam.height as usize);
     let view = SideView(cam);
-    scratch.albedo.clear();
-    scratch
-        .albedo
-        .resize(width * height, f32::from(sc.background));
+    scratch.reset(width, height, f32::from(sc.background));
     let RenderScratch {
+        dirty,
         raster,
         cov_a,
         albedo,
@@ -516,7 +575,7 @@ pub(crate) fn render_side(
         raster.add(poly, true);
     }
     raster.fill(width, height, cov_a);
-    composite(albedo, width, cov_a, f32::from(sc.table_gray));
+    composite(albedo, dirty, width, cov_a, f32::from(sc.table_gray));
     // A part's side silhouette: the convex hull of its projected top and
     // bottom outlines. Exact for convex parts; for concave ones it also fills
     // gaps one could see through sideways (the top row, which `w` uses, is
@@ -540,6 +599,7 @@ pub(crate) fn render_side(
         raster.fill(width, height, cov_a);
         composite(
             albedo,
+            dirty,
             width,
             cov_a,
             f32::from(s.part.gray().max(sc.min_part_gray)),
@@ -578,7 +638,7 @@ pub(crate) fn render_side(
         poly,
     );
     raster.fill(width, height, cov_a);
-    composite(albedo, width, cov_a, f32::from(sc.gripper_gray));
+    composite(albedo, dirty, width, cov_a, f32::from(sc.gripper_gray));
     finish(albedo, width, height, sigma, rng, |_| None)
 }
 

@@ -1,0 +1,434 @@
+//! Every parameter of the sorting cell, with documented defaults.
+//!
+//! With the `serde` feature a [`CellConfig`] loads from TOML
+//! ([`CellConfig::from_toml_str`], [`CellConfig::from_toml_file`]); every
+//! section and field may be left out and then takes its default.
+//! `examples/cell.toml` is the complete, commented default configuration.
+
+use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
+
+use super::error::CellError;
+
+/// The whole configuration of a sorting cell.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct CellConfig {
+    /// The nominal model of the eye-in-hand camera the cell uses to turn
+    /// pixels into millimetres (not the simulator's perturbed truth).
+    pub eye_camera: PinholeCamera,
+    /// The nominal model of the fixed side camera (for the part's height).
+    pub side_camera: SideCamera,
+    /// The parallel-jaw gripper, in millimetres.
+    pub gripper: GripperConfig,
+    /// Where the cell moves between stations.
+    pub motion: MotionConfig,
+    /// The search pattern used when no part is in view.
+    pub search: SearchConfig,
+    /// The accept and reject bins.
+    pub bins: BinsConfig,
+    /// The roundness classifier.
+    pub classifier: ClassifierConfig,
+    /// The arm's safe envelope: the cell never commands a pose outside it.
+    pub envelope: Envelope,
+    /// How often the cell retries a step before it gives up.
+    pub retries: RetryConfig,
+}
+
+/// The gripper's geometry in millimetres; the cell converts it to pixels at
+/// the current height for the image-based planner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct GripperConfig {
+    /// Smallest jaw opening that still holds a part, mm. Default 4.
+    pub min_opening_mm: f64,
+    /// Largest jaw opening, mm. Default 90.
+    pub max_opening_mm: f64,
+    /// Finger width (across the grasp axis), mm. Default 12.
+    pub finger_width_mm: f64,
+    /// Finger thickness (along the grasp axis), mm. Default 8.
+    pub finger_depth_mm: f64,
+    /// Direction the jaws close along, in the tool frame, rad from tool `+x`.
+    /// Default 0.
+    pub jaw_axis_rad: f64,
+}
+
+impl Default for GripperConfig {
+    fn default() -> Self {
+        Self {
+            min_opening_mm: 4.0,
+            max_opening_mm: 90.0,
+            finger_width_mm: 12.0,
+            finger_depth_mm: 8.0,
+            jaw_axis_rad: 0.0,
+        }
+    }
+}
+
+/// Heights and stations of the cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct MotionConfig {
+    /// Where each cycle starts looking for a part, and where the arm returns
+    /// after a fault. Default (0, 0, 200 mm, 0).
+    pub home: WorldPose,
+    /// Tool height for moves between stations, mm. Default 200.
+    pub carry_z_mm: f64,
+    /// How far below the part's top face the fingertips close, mm. The cell
+    /// never goes deeper than half the part's height. Default 15.
+    pub grasp_depth_mm: f64,
+    /// The lowest tool height the cell ever commands, mm. Default 3.
+    pub min_tool_z_mm: f64,
+}
+
+impl Default for MotionConfig {
+    fn default() -> Self {
+        Self {
+            home: WorldPose::new(0.0, 0.0, 200.0, 0.0),
+            carry_z_mm: 200.0,
+            grasp_depth_mm: 15.0,
+            min_tool_z_mm: 3.0,
+        }
+    }
+}
+
+/// The square spiral the arm follows when no part is in view at home.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SearchConfig {
+    /// Spacing of the search poses, mm (about half the field of view at the
+    /// home height, so neighbouring views overlap). Default 60.
+    pub step_mm: f64,
+    /// Number of square rings around home (ring `r` has `8r` poses).
+    /// 0 disables the search. Default 2.
+    pub rings: u32,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        Self {
+            step_mm: 60.0,
+            rings: 2,
+        }
+    }
+}
+
+/// A drop-off place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct BinConfig {
+    /// Bin centre, world x, mm.
+    pub x_mm: f64,
+    /// Bin centre, world y, mm.
+    pub y_mm: f64,
+    /// Tool height at which the gripper releases the part, mm.
+    pub release_z_mm: f64,
+}
+
+/// The two bins of §8.3. Seen by an operator facing the robot — the side
+/// camera's point of view, looking along world `+x` — right is world `−y`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct BinsConfig {
+    /// Round parts go here (right). Default (0, −220 mm), release at 120 mm.
+    pub accept: BinConfig,
+    /// Everything else goes here (left). Default (0, +220 mm), release at 120 mm.
+    pub reject: BinConfig,
+}
+
+impl Default for BinsConfig {
+    fn default() -> Self {
+        Self {
+            accept: BinConfig {
+                x_mm: 0.0,
+                y_mm: -220.0,
+                release_z_mm: 120.0,
+            },
+            reject: BinConfig {
+                x_mm: 0.0,
+                y_mm: 220.0,
+                release_z_mm: 120.0,
+            },
+        }
+    }
+}
+
+/// The roundness test of §8.3.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct ClassifierConfig {
+    /// A part is accepted as an intact cup when its compactness p²/(4πA)
+    /// (Eq. 43, 1 for a circle) is at most this. Default 1.15.
+    pub max_compactness: f64,
+}
+
+impl Default for ClassifierConfig {
+    fn default() -> Self {
+        Self {
+            max_compactness: 1.15,
+        }
+    }
+}
+
+/// An axis-aligned box of tool poses, `[min, max]` per axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Envelope {
+    /// mm. Default [−300, 300].
+    pub x_mm: [f64; 2],
+    /// mm. Default [−300, 300].
+    pub y_mm: [f64; 2],
+    /// mm. Default [0, 350].
+    pub z_mm: [f64; 2],
+    /// rad. Default [−π, π].
+    pub theta_rad: [f64; 2],
+}
+
+impl Default for Envelope {
+    fn default() -> Self {
+        Self {
+            x_mm: [-300.0, 300.0],
+            y_mm: [-300.0, 300.0],
+            z_mm: [0.0, 350.0],
+            theta_rad: [-std::f64::consts::PI, std::f64::consts::PI],
+        }
+    }
+}
+
+impl Envelope {
+    /// True when every component of `pose` lies inside (bounds included).
+    pub fn contains(&self, pose: &WorldPose) -> bool {
+        let inside = |v: f64, [lo, hi]: [f64; 2]| v >= lo && v <= hi;
+        inside(pose.x, self.x_mm)
+            && inside(pose.y, self.y_mm)
+            && inside(pose.z, self.z_mm)
+            && inside(pose.theta, self.theta_rad)
+    }
+
+    fn validate(&self) -> Result<(), CellError> {
+        for (name, [lo, hi]) in [
+            ("envelope.x_mm", self.x_mm),
+            ("envelope.y_mm", self.y_mm),
+            ("envelope.z_mm", self.z_mm),
+            ("envelope.theta_rad", self.theta_rad),
+        ] {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(CellError::config(
+                    name,
+                    format!("needs finite bounds with min < max, got [{lo}, {hi}]"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Retry limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct RetryConfig {
+    /// Grasp attempts per part: the best grasp, then the next best from a
+    /// fresh image. Default 2 (the issue: "retry once").
+    pub grasp_attempts: u32,
+    /// How many times a timed-out capture (a dropped frame) is retried before
+    /// the cell reports a camera fault. Default 2.
+    pub capture_retries: u32,
+}
+
+impl Default for RetryConfig {
+    fn default() -> Self {
+        Self {
+            grasp_attempts: 2,
+            capture_retries: 2,
+        }
+    }
+}
+
+fn positive(name: &str, value: f64) -> Result<(), CellError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(CellError::config(
+            name,
+            format!("must be positive and finite, got {value}"),
+        ))
+    }
+}
+
+fn finite(name: &str, value: f64) -> Result<(), CellError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(CellError::config(
+            name,
+            format!("must be finite, got {value}"),
+        ))
+    }
+}
+
+impl CellConfig {
+    /// Checks every parameter; the cell refuses to run on an invalid config.
+    pub fn validate(&self) -> Result<(), CellError> {
+        self.eye_camera
+            .validate()
+            .map_err(|e| CellError::config("eye_camera", e.to_string()))?;
+        positive("side_camera.focal_px", self.side_camera.focal_px)?;
+        let g = &self.gripper;
+        positive("gripper.min_opening_mm", g.min_opening_mm)?;
+        positive("gripper.max_opening_mm", g.max_opening_mm)?;
+        positive("gripper.finger_width_mm", g.finger_width_mm)?;
+        positive("gripper.finger_depth_mm", g.finger_depth_mm)?;
+        finite("gripper.jaw_axis_rad", g.jaw_axis_rad)?;
+        if g.min_opening_mm >= g.max_opening_mm {
+            return Err(CellError::config(
+                "gripper.min_opening_mm",
+                format!(
+                    "must be below max_opening_mm ({} >= {})",
+                    g.min_opening_mm, g.max_opening_mm
+                ),
+            ));
+        }
+        self.envelope.validate()?;
+        let m = &self.motion;
+        if !(m.home.is_finite() && self.envelope.contains(&m.home)) {
+            return Err(CellError::config(
+                "motion.home",
+                format!("must lie inside the envelope, got {:?}", m.home),
+            ));
+        }
+        positive("motion.grasp_depth_mm", m.grasp_depth_mm)?;
+        positive("motion.min_tool_z_mm", m.min_tool_z_mm)?;
+        for (name, z) in [
+            ("motion.carry_z_mm", m.carry_z_mm),
+            ("bins.accept.release_z_mm", self.bins.accept.release_z_mm),
+            ("bins.reject.release_z_mm", self.bins.reject.release_z_mm),
+        ] {
+            if !(z.is_finite() && z >= m.min_tool_z_mm && z <= self.envelope.z_mm[1]) {
+                return Err(CellError::config(
+                    name,
+                    format!("must lie between motion.min_tool_z_mm and the envelope top, got {z}"),
+                ));
+            }
+        }
+        for (name, bin) in [
+            ("bins.accept", self.bins.accept),
+            ("bins.reject", self.bins.reject),
+        ] {
+            let pose = WorldPose::new(bin.x_mm, bin.y_mm, m.carry_z_mm, m.home.theta);
+            if !(pose.is_finite() && self.envelope.contains(&pose)) {
+                return Err(CellError::config(
+                    name,
+                    format!(
+                        "must lie inside the envelope, got ({}, {})",
+                        bin.x_mm, bin.y_mm
+                    ),
+                ));
+            }
+        }
+        positive("search.step_mm", self.search.step_mm)?;
+        positive(
+            "classifier.max_compactness",
+            self.classifier.max_compactness,
+        )?;
+        if self.retries.grasp_attempts == 0 {
+            return Err(CellError::config(
+                "retries.grasp_attempts",
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Parses a TOML configuration; missing sections and fields take their
+    /// defaults. The result is validated.
+    #[cfg(feature = "serde")]
+    pub fn from_toml_str(text: &str) -> Result<Self, CellError> {
+        let config: CellConfig = toml::from_str(text)?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Reads and parses a TOML configuration file (see [`CellConfig::from_toml_str`]).
+    #[cfg(feature = "serde")]
+    pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, CellError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| CellError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// The configuration as TOML text.
+    #[cfg(feature = "serde")]
+    pub fn to_toml_string(&self) -> Result<String, CellError> {
+        toml::to_string_pretty(self).map_err(|e| CellError::config("(serialize)", e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        CellConfig::default().validate().expect("defaults valid");
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let mut c = CellConfig::default();
+        c.gripper.min_opening_mm = 100.0;
+        let e = c.validate().expect_err("min above max");
+        assert!(e.to_string().contains("gripper.min_opening_mm"), "{e}");
+
+        let mut c = CellConfig::default();
+        c.motion.home.x = 1e4;
+        assert!(
+            c.validate()
+                .expect_err("home outside")
+                .to_string()
+                .contains("motion.home")
+        );
+
+        let mut c = CellConfig::default();
+        c.envelope.z_mm = [10.0, f64::NAN];
+        assert!(c.validate().is_err());
+
+        let mut c = CellConfig::default();
+        c.retries.grasp_attempts = 0;
+        assert!(c.validate().is_err());
+    }
+
+    #[test]
+    fn envelope_bounds_are_inclusive() {
+        let e = Envelope::default();
+        assert!(e.contains(&WorldPose::new(300.0, -300.0, 0.0, 0.0)));
+        assert!(!e.contains(&WorldPose::new(300.1, 0.0, 10.0, 0.0)));
+        assert!(!e.contains(&WorldPose::new(0.0, 0.0, f64::NAN, 0.0)));
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn toml_round_trips_and_partial_files_take_defaults() {
+        let c = CellConfig::default();
+        let text = c.to_toml_string().expect("serializes");
+        assert_eq!(CellConfig::from_toml_str(&text).expect("parses"), c);
+
+        let partial = CellConfig::from_toml_str("[classifier]\nmax_compactness = 1.3\n")
+            .expect("partial config");
+        assert_eq!(partial.classifier.max_compactness, 1.3);
+        assert_eq!(partial.gripper, GripperConfig::default());
+
+        assert!(CellConfig::from_toml_str("[classifier]\nmax_compactnes = 1.3\n").is_err());
+        assert!(CellConfig::from_toml_str("[gripper]\nmin_opening_mm = -1.0\n").is_err());
+    }
+}

@@ -41,26 +41,26 @@ pub struct CellConfig {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct GripperConfig {
-    /// Smallest jaw opening that still holds a part, mm. Default 4.
+    /// Smallest jaw opening (fully closed), mm. Default 5.
     pub min_opening_mm: f64,
-    /// Largest jaw opening, mm. Default 90.
+    /// Largest jaw opening (fully open), mm. Default 90.
     pub max_opening_mm: f64,
-    /// Finger width (across the grasp axis), mm. Default 12.
+    /// Finger width (across the grasp axis), mm. Default 14.
     pub finger_width_mm: f64,
-    /// Finger thickness (along the grasp axis), mm. Default 8.
+    /// Finger thickness (along the grasp axis), mm. Default 10.
     pub finger_depth_mm: f64,
     /// Direction the jaws close along, in the tool frame, rad from tool `+x`.
-    /// Default 0.
+    /// Default 0 (the jaws close along tool x, as vgr-sim's gripper does).
     pub jaw_axis_rad: f64,
 }
 
 impl Default for GripperConfig {
     fn default() -> Self {
         Self {
-            min_opening_mm: 4.0,
+            min_opening_mm: 5.0,
             max_opening_mm: 90.0,
-            finger_width_mm: 12.0,
-            finger_depth_mm: 8.0,
+            finger_width_mm: 14.0,
+            finger_depth_mm: 10.0,
             jaw_axis_rad: 0.0,
         }
     }
@@ -135,9 +135,9 @@ pub struct BinConfig {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct BinsConfig {
-    /// Round parts go here (right). Default (0, −220 mm), release at 120 mm.
+    /// Round parts go here (right). Default (0, −170 mm), release at 120 mm.
     pub accept: BinConfig,
-    /// Everything else goes here (left). Default (0, +220 mm), release at 120 mm.
+    /// Everything else goes here (left). Default (0, +170 mm), release at 120 mm.
     pub reject: BinConfig,
 }
 
@@ -146,12 +146,12 @@ impl Default for BinsConfig {
         Self {
             accept: BinConfig {
                 x_mm: 0.0,
-                y_mm: -220.0,
+                y_mm: -170.0,
                 release_z_mm: 120.0,
             },
             reject: BinConfig {
                 x_mm: 0.0,
-                y_mm: 220.0,
+                y_mm: 170.0,
                 release_z_mm: 120.0,
             },
         }
@@ -176,16 +176,17 @@ impl Default for ClassifierConfig {
     }
 }
 
-/// An axis-aligned box of tool poses, `[min, max]` per axis.
+/// An axis-aligned box of tool poses, `[min, max]` per axis. The defaults
+/// are vgr-sim's arm workspace.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Envelope {
-    /// mm. Default [−300, 300].
+    /// mm. Default [−200, 200].
     pub x_mm: [f64; 2],
-    /// mm. Default [−300, 300].
+    /// mm. Default [−220, 220].
     pub y_mm: [f64; 2],
-    /// mm. Default [0, 350].
+    /// mm. Default [0, 320].
     pub z_mm: [f64; 2],
     /// rad. Default [−π, π].
     pub theta_rad: [f64; 2],
@@ -194,9 +195,9 @@ pub struct Envelope {
 impl Default for Envelope {
     fn default() -> Self {
         Self {
-            x_mm: [-300.0, 300.0],
-            y_mm: [-300.0, 300.0],
-            z_mm: [0.0, 350.0],
+            x_mm: [-200.0, 200.0],
+            y_mm: [-220.0, 220.0],
+            z_mm: [0.0, 320.0],
             theta_rad: [-std::f64::consts::PI, std::f64::consts::PI],
         }
     }
@@ -411,8 +412,8 @@ mod tests {
     #[test]
     fn envelope_bounds_are_inclusive() {
         let e = Envelope::default();
-        assert!(e.contains(&WorldPose::new(300.0, -300.0, 0.0, 0.0)));
-        assert!(!e.contains(&WorldPose::new(300.1, 0.0, 10.0, 0.0)));
+        assert!(e.contains(&WorldPose::new(200.0, -220.0, 0.0, 0.0)));
+        assert!(!e.contains(&WorldPose::new(200.1, 0.0, 10.0, 0.0)));
         assert!(!e.contains(&WorldPose::new(0.0, 0.0, f64::NAN, 0.0)));
     }
 

@@ -84,15 +84,15 @@ mod tests {
 
     #[test]
     fn poses_stay_inside_the_envelope() {
-        let home = WorldPose::new(250.0, 0.0, 200.0, 0.0);
+        let home = WorldPose::new(150.0, 0.0, 200.0, 0.0);
         let config = SearchConfig {
             step_mm: 60.0,
             rings: 2,
         };
         let envelope = Envelope::default();
         let poses = search_poses(&home, &config, &envelope);
-        // x = 310 and 370 are outside: ring 1 loses its 3 poses at x = 310,
-        // ring 2 its 2 at x = 310 and 5 at x = 370.
+        // x = 210 and 270 are outside: ring 1 loses its 3 poses at x = 210,
+        // ring 2 its 2 at x = 210 and 5 at x = 270.
         assert_eq!(poses.len(), 24 - 10);
         assert!(poses.iter().all(|p| envelope.contains(p)));
         assert!(poses.iter().all(|p| p.z == 200.0 && p.theta == 0.0));

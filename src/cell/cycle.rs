@@ -1,0 +1,379 @@
+//! The cycle of §8.3 as a state machine over the vgr-hal devices:
+//! start → find (search) → position → observe and plan → grasp (retry once)
+//! → place; and, whatever happened, make safe.
+//!
+//! Each step returns `Result<_, Outcome>`: an `Err` is the typed end of the
+//! cycle, and [`Cycle::make_safe`] runs after every cycle, so a run always
+//! ends with the gripper open and the arm at home inside the envelope (when
+//! the arm still answers).
+
+use vgr_hal::{Arm, Camera, Error as _, ErrorKind, Frame, GripOutcome, Gripper};
+use vgr_kinematics::WorldPose;
+
+use super::classify::{Decision, classify};
+use super::config::CellConfig;
+use super::geometry::{GraspPose, grasp_pose};
+use super::perception::{self, Look, Planned};
+use super::record::{
+    Device, Event, GraspAttempt, GripResult, Outcome, PartRecord, SafeState, Stage,
+};
+use super::search::search_poses;
+use super::SortingCell;
+
+/// Two grasps closer than this (world mm, both contacts' centre) are the same
+/// grasp for the retry.
+const SAME_GRASP_MM: f64 = 4.0;
+/// … when their axes are also within this, rad.
+const SAME_GRASP_RAD: f64 = 0.2;
+
+/// One cycle in progress: the cell's devices and the record being written.
+pub(crate) struct Cycle<'c, 'k, E, S, A, G> {
+    pub(crate) cell: &'c mut SortingCell<'k, E, S, A, G>,
+    pub(crate) record: PartRecord,
+    pub(crate) stage: Stage,
+}
+
+impl<'k, E, S, A, G> Cycle<'_, 'k, E, S, A, G>
+where
+    E: Camera,
+    S: Camera,
+    A: Arm,
+    G: Gripper,
+{
+    fn config(&self) -> &CellConfig {
+        &self.cell.config
+    }
+
+    /// The whole cycle; `Ok` only when the part is in its bin.
+    pub(crate) fn run(&mut self) -> Result<Decision, Outcome> {
+        self.stage = Stage::Start;
+        self.open_gripper()?;
+        let home = self.config().motion.home;
+        self.move_to(home, "home")?;
+
+        self.stage = Stage::Search;
+        self.find()?;
+
+        self.stage = Stage::Positioning;
+        self.position()?;
+
+        self.stage = Stage::Planning;
+        let observe_pose = self.arm_pose()?;
+        let mut planned = self.observe_and_plan(observe_pose)?;
+        let decision = classify(planned.compactness, &self.config().classifier);
+        self.record.compactness = Some(planned.compactness);
+        self.record.decision = Some(decision);
+
+        self.stage = Stage::Grasping;
+        let attempts = self.config().retries.grasp_attempts as usize;
+        let mut tried: Vec<GraspPose> = Vec::new();
+        let mut holding = false;
+        for attempt in 1..=attempts {
+            if attempt > 1 {
+                // A fresh look from the same pose: if the part moved, the new
+                // plan sees it where it is now; if not, the failed grasp is
+                // skipped and the next best is used.
+                self.stage = Stage::Planning;
+                self.move_to(observe_pose, "observation pose")?;
+                planned = self.observe_and_plan(observe_pose)?;
+                self.stage = Stage::Grasping;
+            }
+            let Some((grasp, pose)) = self.choose_grasp(&planned, &tried)? else {
+                if attempt == 1 {
+                    return Err(Outcome::NoGrasp {
+                        reason: perception::no_grasp_reason(&planned.plan),
+                    });
+                }
+                break;
+            };
+            tried.push(pose);
+            let approach = WorldPose::new(pose.pose.x, pose.pose.y, observe_pose.z, pose.pose.theta);
+            self.move_to(approach, "grasp approach")?;
+            self.move_to(pose.pose, "grasp pose")?;
+            let result = self.close_gripper()?;
+            self.record.attempts.push(GraspAttempt {
+                contacts: [grasp.p1, grasp.p2],
+                cost: grasp.cost,
+                level: grasp.level,
+                pose,
+                result,
+            });
+            if matches!(result, GripResult::Holding { .. }) {
+                holding = true;
+                break;
+            }
+            self.record.events.push(Event::GraspEmpty { attempt });
+            self.open_gripper()?;
+            self.move_to(approach, "lift after an empty grasp")?;
+        }
+        if !holding {
+            return Err(Outcome::GraspFailed {
+                attempts: self.record.attempts.len(),
+            });
+        }
+
+        self.stage = Stage::Placing;
+        self.place(decision)?;
+        Ok(decision)
+    }
+
+    /// Looks at home, then along the search pattern, until a part is in view.
+    fn find(&mut self) -> Result<(), Outcome> {
+        let frame = self.capture_eye()?;
+        if self.look(&frame)?.is_some() {
+            self.record.frames.servo.push(frame.image);
+            return Ok(());
+        }
+        let c = self.config();
+        let poses = search_poses(&c.motion.home, &c.search, &c.envelope);
+        for pose in poses {
+            self.move_to(pose, "search pose")?;
+            self.record.search_poses += 1;
+            let frame = self.capture_eye()?;
+            if self.look(&frame)?.is_some() {
+                self.record.events.push(Event::FoundBySearch { pose });
+                self.record.frames.servo.push(frame.image);
+                return Ok(());
+            }
+        }
+        Err(Outcome::NoPart {
+            poses_searched: self.record.search_poses,
+        })
+    }
+
+    fn look(&self, frame: &Frame) -> Result<Option<Look>, Outcome> {
+        perception::look(&frame.image, &self.config().vision).map_err(|e| Outcome::VisionFault {
+            stage: self.stage,
+            message: e.to_string(),
+        })
+    }
+
+    /// The positioning run onto the part, recorded.
+    fn position(&mut self) -> Result<(), Outcome> {
+        let result = super::position::run(self);
+        match result {
+            Ok(trace) => {
+                self.record.positioning = Some(trace);
+                Ok(())
+            }
+            Err((trace, outcome)) => {
+                self.record.positioning = trace;
+                Err(outcome)
+            }
+        }
+    }
+
+    /// Captures both cameras at `pose`, measures the part and plans a grasp.
+    fn observe_and_plan(&mut self, pose: WorldPose) -> Result<Planned, Outcome> {
+        let eye = self.capture_eye()?;
+        let side = self.capture_side()?;
+        let planned = perception::observe_and_plan(&eye.image, &side.image, &pose, self.config())
+            .map_err(|e| Outcome::VisionFault {
+                stage: self.stage,
+                message: e.to_string(),
+            })?;
+        let Some(planned) = planned else {
+            return Err(Outcome::PartLost { stage: self.stage });
+        };
+        self.record.observation = Some(planned.observation);
+        self.record.gripper_px = Some(planned.gripper);
+        self.record.plan = Some(planned.plan.clone());
+        self.record.frames.grasp = Some(eye.image);
+        Ok(planned)
+    }
+
+    /// The best ranked grasp that is not (near) one already tried, with the
+    /// arm pose that executes it.
+    fn choose_grasp(
+        &self,
+        planned: &Planned,
+        tried: &[GraspPose],
+    ) -> Result<Option<(vgr_grasp::Grasp, GraspPose)>, Outcome> {
+        let c = self.config();
+        let obs = &planned.observation;
+        let grasp_z = (obs.part_top_mm - c.motion.grasp_depth_mm.min(obs.part_top_mm / 2.0))
+            .max(c.motion.min_tool_z_mm);
+        for grasp in &planned.plan.ranked {
+            let pose = grasp_pose(
+                &c.eye_camera,
+                &obs.pose,
+                [grasp.p1, grasp.p2],
+                grasp.center,
+                obs.part_top_mm,
+                c.gripper.jaw_axis_rad,
+                grasp_z,
+            )
+            .map_err(|e| Outcome::VisionFault {
+                stage: self.stage,
+                message: e.to_string(),
+            })?;
+            let same = tried.iter().any(|t| {
+                let d = ((t.center[0] - pose.center[0]).powi(2)
+                    + (t.center[1] - pose.center[1]).powi(2))
+                .sqrt();
+                let da = super::geometry::nearest_equivalent(
+                    t.axis_angle - pose.axis_angle,
+                    0.0,
+                    std::f64::consts::PI,
+                );
+                d < SAME_GRASP_MM && da.abs() < SAME_GRASP_RAD
+            });
+            if !same {
+                return Ok(Some((*grasp, pose)));
+            }
+        }
+        Ok(None)
+    }
+
+    /// Lift, carry to the bin, release, lift.
+    fn place(&mut self, decision: Decision) -> Result<(), Outcome> {
+        let c = self.config();
+        let bin = match decision {
+            Decision::Accept => c.bins.accept,
+            Decision::Reject => c.bins.reject,
+        };
+        let carry_z = c.motion.carry_z_mm;
+        let here = self.arm_pose()?;
+        self.move_to(WorldPose::new(here.x, here.y, carry_z, here.theta), "lift")?;
+        let over_bin = WorldPose::new(bin.x_mm, bin.y_mm, carry_z, here.theta);
+        self.move_to(over_bin, "over the bin")?;
+        self.move_to(
+            WorldPose::new(bin.x_mm, bin.y_mm, bin.release_z_mm, here.theta),
+            "release height",
+        )?;
+        self.open_gripper()?;
+        self.move_to(over_bin, "lift from the bin")?;
+        Ok(())
+    }
+
+    /// Opens the gripper and sends the arm home (lifting first), whatever
+    /// state the cycle left them in; reports what it achieved.
+    pub(crate) fn make_safe(&mut self) -> SafeState {
+        self.stage = Stage::Recovery;
+        let gripper_open = match self.cell.devices.gripper.open() {
+            Ok(()) => true,
+            Err(e) => {
+                self.record.events.push(Event::RecoveryProblem {
+                    message: format!("gripper open: {e}"),
+                });
+                false
+            }
+        };
+        let c = &self.cell.config;
+        let (home, carry_z, envelope) = (c.motion.home, c.motion.carry_z_mm, c.envelope);
+        match self.cell.devices.arm.pose() {
+            Ok(p) => {
+                // Go up before going across, so nothing is swept off the table.
+                let up = WorldPose::new(p.x, p.y, carry_z.max(p.z), p.theta);
+                let mut moves = Vec::new();
+                if envelope.contains(&up) && (up.z - p.z).abs() > 1e-6 {
+                    moves.push(up);
+                }
+                moves.push(home);
+                for target in moves {
+                    if let Err(e) = self.cell.devices.arm.move_to(target) {
+                        self.record.events.push(Event::RecoveryProblem {
+                            message: format!("arm move to {target:?}: {e}"),
+                        });
+                        break;
+                    }
+                }
+            }
+            Err(e) => self.record.events.push(Event::RecoveryProblem {
+                message: format!("arm pose: {e}"),
+            }),
+        }
+        let arm_pose = self.cell.devices.arm.pose().ok();
+        SafeState {
+            gripper_open,
+            arm_pose,
+            inside_envelope: arm_pose.is_some_and(|p| envelope.contains(&p)),
+        }
+    }
+
+    // --- device access with typed outcomes -------------------------------
+
+    fn fault(&self, device: Device, kind: ErrorKind, message: String) -> Outcome {
+        Outcome::HardwareFault {
+            device,
+            kind,
+            stage: self.stage,
+            message,
+        }
+    }
+
+    pub(crate) fn capture_eye(&mut self) -> Result<Frame, Outcome> {
+        let retries = self.cell.config.retries.capture_retries;
+        let mut dropped = 0;
+        loop {
+            match self.cell.devices.eye.capture() {
+                Ok(frame) => return Ok(frame),
+                Err(e) if e.kind() == ErrorKind::Timeout && dropped < retries => {
+                    dropped += 1;
+                    self.record.events.push(Event::FrameDropped {
+                        device: Device::EyeCamera,
+                        stage: self.stage,
+                    });
+                }
+                Err(e) => return Err(self.fault(Device::EyeCamera, e.kind(), e.to_string())),
+            }
+        }
+    }
+
+    pub(crate) fn capture_side(&mut self) -> Result<Frame, Outcome> {
+        let retries = self.cell.config.retries.capture_retries;
+        let mut dropped = 0;
+        loop {
+            match self.cell.devices.side.capture() {
+                Ok(frame) => return Ok(frame),
+                Err(e) if e.kind() == ErrorKind::Timeout && dropped < retries => {
+                    dropped += 1;
+                    self.record.events.push(Event::FrameDropped {
+                        device: Device::SideCamera,
+                        stage: self.stage,
+                    });
+                }
+                Err(e) => return Err(self.fault(Device::SideCamera, e.kind(), e.to_string())),
+            }
+        }
+    }
+
+    pub(crate) fn arm_pose(&mut self) -> Result<WorldPose, Outcome> {
+        self.cell
+            .devices
+            .arm
+            .pose()
+            .map_err(|e| self.fault(Device::Arm, e.kind(), e.to_string()))
+    }
+
+    /// Moves the arm, refusing (without sending) any pose outside the envelope.
+    pub(crate) fn move_to(&mut self, pose: WorldPose, what: &str) -> Result<(), Outcome> {
+        if !(pose.is_finite() && self.cell.config.envelope.contains(&pose)) {
+            return Err(Outcome::Unreachable {
+                what: what.to_string(),
+                pose,
+            });
+        }
+        self.cell
+            .devices
+            .arm
+            .move_to(pose)
+            .map_err(|e| self.fault(Device::Arm, e.kind(), e.to_string()))
+    }
+
+    fn open_gripper(&mut self) -> Result<(), Outcome> {
+        self.cell
+            .devices
+            .gripper
+            .open()
+            .map_err(|e| self.fault(Device::Gripper, e.kind(), e.to_string()))
+    }
+
+    fn close_gripper(&mut self) -> Result<GripResult, Outcome> {
+        match self.cell.devices.gripper.close() {
+            Ok(GripOutcome::Holding { width_mm }) => Ok(GripResult::Holding { width_mm }),
+            Ok(GripOutcome::Empty) => Ok(GripResult::Empty),
+            Err(e) => Err(self.fault(Device::Gripper, e.kind(), e.to_string())),
+        }
+    }
+}

@@ -5,7 +5,10 @@
 //! section and field may be left out and then takes its default.
 //! `examples/cell.toml` is the complete, commented default configuration.
 
+use vgr_grasp::PlannerConfig;
 use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
+use vgr_servo::{GainSchedule, ServoConfig, Strategy};
+use vgr_vision::{BlobFilter, ShellParams, SideGapConfig, TargetConfig};
 
 use super::error::CellError;
 
@@ -21,6 +24,12 @@ pub struct CellConfig {
     pub side_camera: SideCamera,
     /// The parallel-jaw gripper, in millimetres.
     pub gripper: GripperConfig,
+    /// Finding the part and measuring it.
+    pub vision: VisionConfig,
+    /// The grasp planner (weights, acceptance, levels, friction, collision).
+    pub planner: PlannerConfig,
+    /// Getting onto the part: strategy, desired state, servo limits, gains.
+    pub positioning: PositioningConfig,
     /// Where the cell moves between stations.
     pub motion: MotionConfig,
     /// The search pattern used when no part is in view.
@@ -62,6 +71,75 @@ impl Default for GripperConfig {
             finger_width_mm: 14.0,
             finger_depth_mm: 10.0,
             jaw_axis_rad: 0.0,
+        }
+    }
+}
+
+/// The vision settings of the cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct VisionConfig {
+    /// The eye-in-hand target finder. Default: vgr-vision's (bright part on a
+    /// dark table, Otsu threshold, largest blob) with the size filter opened
+    /// to 100–200 000 px, because a 70 mm cup 220 mm below the camera covers
+    /// about 50 000 px.
+    pub target: TargetConfig,
+    /// The side-camera gap measurement (`w`). Default: vgr-vision's.
+    pub side: SideGapConfig,
+    /// Boundary-image parameters (smoothing before Sobel, hole filling).
+    /// Default: vgr-vision's.
+    pub shell: ShellParams,
+}
+
+impl Default for VisionConfig {
+    fn default() -> Self {
+        Self {
+            target: TargetConfig {
+                filter: BlobFilter {
+                    max_area: 200_000,
+                    ..BlobFilter::default()
+                },
+                ..TargetConfig::default()
+            },
+            side: SideGapConfig::default(),
+            shell: ShellParams::default(),
+        }
+    }
+}
+
+/// How the cell gets onto the part (thesis §4, §8.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct PositioningConfig {
+    /// Default: the neural hybrid, as the thesis' sorting cell (§8.3).
+    pub strategy: Strategy,
+    /// The side-camera gap to reach, px: the thesis' "155 pixels above the
+    /// target". The eye-camera goal is the part centred on the nominal
+    /// principal point. Default 155.
+    pub desired_w_px: f64,
+    /// Tolerances, iteration limit, step limits, envelope. The servo's
+    /// commands stay inside both this envelope and the cell's `envelope`
+    /// (their intersection is used). Default: vgr-servo's.
+    pub servo: ServoConfig,
+    /// The gain schedule; when left out, the strategy's tuned preset
+    /// (`GainSchedule::for_strategy`).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub gains: Option<GainSchedule>,
+    /// Recaptures when the target is not found before positioning ends with
+    /// the part lost. Default 1.
+    pub lost_retries: usize,
+}
+
+impl Default for PositioningConfig {
+    fn default() -> Self {
+        Self {
+            strategy: Strategy::NeuralHybrid,
+            desired_w_px: 155.0,
+            servo: ServoConfig::default(),
+            gains: None,
+            lost_retries: 1,
         }
     }
 }
@@ -335,6 +413,26 @@ impl CellConfig {
             }
         }
         positive("search.step_mm", self.search.step_mm)?;
+        self.vision
+            .target
+            .validate()
+            .map_err(|e| CellError::config("vision.target", e.to_string()))?;
+        self.vision
+            .shell
+            .validate()
+            .map_err(|e| CellError::config("vision.shell", e.to_string()))?;
+        self.planner
+            .validate()
+            .map_err(|e| CellError::config("planner", e.to_string()))?;
+        positive("positioning.desired_w_px", self.positioning.desired_w_px)?;
+        self.positioning
+            .servo
+            .validate()
+            .map_err(|e| CellError::config("positioning.servo", e.to_string()))?;
+        if let Some(g) = &self.positioning.gains {
+            g.validate()
+                .map_err(|e| CellError::config("positioning.gains", e.to_string()))?;
+        }
         positive(
             "classifier.max_compactness",
             self.classifier.max_compactness,

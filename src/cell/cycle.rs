@@ -10,6 +10,7 @@
 use vgr_hal::{Arm, Camera, Error as _, ErrorKind, Frame, GripOutcome, Gripper};
 use vgr_kinematics::WorldPose;
 
+use super::SortingCell;
 use super::classify::{Decision, classify};
 use super::config::CellConfig;
 use super::geometry::{GraspPose, grasp_pose};
@@ -18,7 +19,6 @@ use super::record::{
     Device, Event, GraspAttempt, GripResult, Outcome, PartRecord, SafeState, Stage,
 };
 use super::search::search_poses;
-use super::SortingCell;
 
 /// Two grasps closer than this (world mm, both contacts' centre) are the same
 /// grasp for the retry.
@@ -87,7 +87,8 @@ where
                 break;
             };
             tried.push(pose);
-            let approach = WorldPose::new(pose.pose.x, pose.pose.y, observe_pose.z, pose.pose.theta);
+            let approach =
+                WorldPose::new(pose.pose.x, pose.pose.y, observe_pose.z, pose.pose.theta);
             self.move_to(approach, "grasp approach")?;
             self.move_to(pose.pose, "grasp pose")?;
             let result = self.close_gripper()?;
@@ -150,17 +151,9 @@ where
 
     /// The positioning run onto the part, recorded.
     fn position(&mut self) -> Result<(), Outcome> {
-        let result = super::position::run(self);
-        match result {
-            Ok(trace) => {
-                self.record.positioning = Some(trace);
-                Ok(())
-            }
-            Err((trace, outcome)) => {
-                self.record.positioning = trace;
-                Err(outcome)
-            }
-        }
+        let (trace, end) = super::position::run(self);
+        self.record.positioning = trace;
+        end
     }
 
     /// Captures both cameras at `pose`, measures the part and plans a grasp.
@@ -169,9 +162,9 @@ where
         let side = self.capture_side()?;
         let planned = perception::observe_and_plan(&eye.image, &side.image, &pose, self.config())
             .map_err(|e| Outcome::VisionFault {
-                stage: self.stage,
-                message: e.to_string(),
-            })?;
+            stage: self.stage,
+            message: e.to_string(),
+        })?;
         let Some(planned) = planned else {
             return Err(Outcome::PartLost { stage: self.stage });
         };

@@ -21,6 +21,12 @@ pub enum CellError {
     /// coinciding grasp contacts, a non-finite value).
     #[error("cell geometry: {0}")]
     Geometry(String),
+    /// A vision computation failed on the frame it was given.
+    #[error("vision: {0}")]
+    Vision(#[from] vgr_vision::VisionError),
+    /// The grasp planner refused its input.
+    #[error("grasp planning: {0}")]
+    Grasp(#[from] vgr_grasp::GraspError),
     /// A camera-model computation failed.
     #[error("kinematics: {0}")]
     Kinematics(#[from] KinematicsError),

@@ -47,6 +47,8 @@ pub use record::{
 pub use search::search_poses;
 pub use sequence::{SequenceInput, compose_sequence, pick_frames, shrink_gray};
 
+use std::sync::Arc;
+
 use vgr_hal::{Arm, Camera, Gripper};
 use vgr_kinematics::ComputedKinematics;
 
@@ -63,17 +65,20 @@ pub struct Devices<E, S, A, G> {
     pub gripper: G,
 }
 
+/// A computed-kinematics model shared with the positioning loop.
+pub type Kinematics = Arc<dyn ComputedKinematics + Send + Sync>;
+
 /// The computed kinematics the hybrid strategies use for their first move.
-#[derive(Default)]
-pub struct Calibrations<'k> {
+#[derive(Default, Clone)]
+pub struct Calibrations {
     /// The linear look-and-move calibration (§4.1): the look-and-move hybrid's
     /// model, and the neural hybrid's fallback outside the network's domain.
-    pub linear: Option<Box<dyn ComputedKinematics + 'k>>,
+    pub linear: Option<Kinematics>,
     /// The neural calibration (§6.2): the neural hybrid's model.
-    pub neural: Option<Box<dyn ComputedKinematics + 'k>>,
+    pub neural: Option<Kinematics>,
 }
 
-impl std::fmt::Debug for Calibrations<'_> {
+impl std::fmt::Debug for Calibrations {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Calibrations")
             .field("linear", &self.linear.is_some())
@@ -89,7 +94,7 @@ pub type Clock<'k> = Box<dyn FnMut() -> f64 + 'k>;
 pub struct SortingCell<'k, E, S, A, G> {
     config: CellConfig,
     devices: Devices<E, S, A, G>,
-    calibrations: Calibrations<'k>,
+    calibrations: Calibrations,
     clock: Option<Clock<'k>>,
     next_index: usize,
 }
@@ -118,7 +123,7 @@ where
     pub fn new(
         config: CellConfig,
         devices: Devices<E, S, A, G>,
-        calibrations: Calibrations<'k>,
+        calibrations: Calibrations,
     ) -> Result<Self, CellError> {
         config.validate()?;
         position::check_calibrations(&config, &calibrations)?;

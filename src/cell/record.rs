@@ -154,7 +154,10 @@ impl std::fmt::Display for Outcome {
         match self {
             Outcome::Sorted { decision } => write!(f, "sorted ({decision})"),
             Outcome::NoPart { poses_searched } => {
-                write!(f, "no part in view at home or {poses_searched} search poses")
+                write!(
+                    f,
+                    "no part in view at home or {poses_searched} search poses"
+                )
             }
             Outcome::PartLost { stage } => write!(f, "part lost from view during {stage}"),
             Outcome::PositioningFailed { reason } => write!(f, "positioning failed: {reason}"),

@@ -1,0 +1,202 @@
+//! What the cell sees: the target in the eye view, the image state for the
+//! positioner, and — at the grasp height — the measurements, the roundness
+//! and the grasp plan.
+
+use image::GrayImage;
+use vgr_grasp::{Gripper, PlanReport, plan_grasp};
+use vgr_kinematics::{ImageState, WorldPose};
+use vgr_vision::{
+    VisionError, boundary_image, fill_holes, find_target, label_blobs, measure_side_gap,
+};
+
+use super::config::{CellConfig, VisionConfig};
+use super::error::CellError;
+use super::geometry::{Pixel, part_top_height, px_per_mm_at_plane};
+use super::record::Observation;
+use crate::positioning::StateEstimator;
+
+/// The part as one eye-camera frame shows it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Look {
+    /// Centroid, px.
+    pub centroid: Pixel,
+    /// Area, px.
+    pub area_px: u64,
+    /// Compactness p²/(4πA) of the blob as seen (holes not filled).
+    pub compactness: f64,
+    /// Major-axis angle in the image, rad.
+    pub orientation: f64,
+    /// The blob touches the image border (it may be clipped).
+    pub touches_border: bool,
+}
+
+/// Finds the part in an eye-camera frame: `Ok(None)` when nothing passes the
+/// target filter, `Err` only for an unusable image or configuration.
+pub fn look(image: &GrayImage, config: &VisionConfig) -> Result<Option<Look>, VisionError> {
+    match find_target(image, &config.target) {
+        Ok(t) => Ok(Some(Look {
+            centroid: t.blob.centroid,
+            area_px: t.blob.area,
+            compactness: t.blob.compactness(),
+            orientation: t.blob.orientation,
+            touches_border: t.blob.touches_border,
+        })),
+        Err(VisionError::NoTarget { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+/// Compactness p²/(4πA) (Eq. 43) of the largest blob of a mask after its
+/// holes are filled: the roundness of the part's outline, whatever is inside
+/// it. `None` for an empty mask.
+pub fn compactness_of_mask(mask: &GrayImage) -> Option<f64> {
+    let filled = fill_holes(mask);
+    label_blobs(&filled)
+        .blobs
+        .iter()
+        .max_by_key(|b| b.area)
+        .map(|b| b.compactness())
+}
+
+/// The eye and side frames → the image state `(u, v, w, θ)` the positioner
+/// regulates: the target's centroid and major-axis angle in the eye view, the
+/// gripper-to-part gap in the side view.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CellEstimator {
+    pub(crate) vision: VisionConfig,
+}
+
+impl StateEstimator for CellEstimator {
+    fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError> {
+        let target = find_target(eye, &self.vision.target)?;
+        let gap = measure_side_gap(side, &self.vision.side)?;
+        Ok(ImageState::new(
+            target.blob.centroid.0,
+            target.blob.centroid.1,
+            gap.w,
+            target.blob.orientation,
+        ))
+    }
+}
+
+/// Everything measured and planned at the grasp height.
+#[derive(Debug, Clone)]
+pub(crate) struct Planned {
+    pub(crate) observation: Observation,
+    pub(crate) compactness: f64,
+    pub(crate) gripper: Gripper,
+    pub(crate) plan: PlanReport,
+}
+
+/// Measures the part at `pose` and plans a grasp on it: `Ok(None)` when the
+/// eye camera does not see it.
+pub(crate) fn observe_and_plan(
+    eye: &GrayImage,
+    side: &GrayImage,
+    pose: &WorldPose,
+    config: &CellConfig,
+) -> Result<Option<Planned>, CellError> {
+    let target = match find_target(eye, &config.vision.target) {
+        Ok(t) => t,
+        Err(VisionError::NoTarget { .. }) => return Ok(None),
+        Err(e) => return Err(e.into()),
+    };
+    let gap = measure_side_gap(side, &config.vision.side)?;
+    let part_top_mm = part_top_height(&config.side_camera, &config.eye_camera, pose, gap.w)?;
+    let px_per_mm = px_per_mm_at_plane(&config.eye_camera, pose, part_top_mm)?;
+    let g = &config.gripper;
+    let gripper = Gripper::new(
+        g.min_opening_mm * px_per_mm,
+        g.max_opening_mm * px_per_mm,
+        g.finger_width_mm * px_per_mm,
+        g.finger_depth_mm * px_per_mm,
+    );
+    // The planner and the classifier see the outline: holes filled (§3.3).
+    let mask = fill_holes(&target.mask(eye)?);
+    let labelling = label_blobs(&mask);
+    let blob = labelling
+        .blobs
+        .iter()
+        .max_by_key(|b| b.area)
+        .ok_or(VisionError::NoTarget { blobs: 0 })?;
+    let boundary = boundary_image(&mask, &config.vision.shell)?;
+    let plan = plan_grasp(&boundary, blob.centroid, &gripper, &config.planner)?;
+    Ok(Some(Planned {
+        observation: Observation {
+            pose: *pose,
+            w_px: gap.w,
+            part_top_mm,
+            px_per_mm,
+            centroid: blob.centroid,
+            area_px: blob.area as f64,
+        },
+        compactness: blob.compactness(),
+        gripper,
+        plan,
+    }))
+}
+
+/// Why a plan has no acceptable grasp, in one line.
+pub(crate) fn no_grasp_reason(plan: &PlanReport) -> String {
+    let r = plan.rejections();
+    let best = plan.best.map_or("none collision-free".to_string(), |g| {
+        format!("best cost {:.2}", g.cost)
+    });
+    format!(
+        "{} candidates to level {}, {best}; rejected {} (dominant: {:?})",
+        plan.candidates(),
+        plan.final_level(),
+        r.total(),
+        r.dominant()
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use image::Luma;
+
+    use super::*;
+
+    fn disc(cx: f64, cy: f64, r: f64) -> GrayImage {
+        GrayImage::from_fn(640, 480, |x, y| {
+            let (dx, dy) = (f64::from(x) - cx, f64::from(y) - cy);
+            Luma([if dx * dx + dy * dy <= r * r { 210 } else { 60 }])
+        })
+    }
+
+    #[test]
+    fn look_finds_a_drawn_disc_and_reports_nothing_on_an_empty_table() {
+        let config = VisionConfig::default();
+        let l = look(&disc(300.0, 200.0, 100.0), &config)
+            .expect("usable image")
+            .expect("a disc is a target");
+        assert!((l.centroid.0 - 300.0).abs() < 0.1 && (l.centroid.1 - 200.0).abs() < 0.1);
+        assert!(l.compactness < 1.06, "{}", l.compactness);
+        assert!(!l.touches_border);
+        let empty = GrayImage::from_pixel(640, 480, Luma([60]));
+        assert_eq!(look(&empty, &config).expect("usable"), None);
+    }
+
+    #[test]
+    fn filled_ring_reads_as_round_a_square_does_not() {
+        let ring = GrayImage::from_fn(200, 200, |x, y| {
+            let d = (f64::from(x) - 100.0).hypot(f64::from(y) - 100.0);
+            Luma([if (40.0..=70.0).contains(&d) { 255 } else { 0 }])
+        });
+        let c = compactness_of_mask(&ring).expect("one blob");
+        assert!((0.95..1.06).contains(&c), "{c}");
+        let square = GrayImage::from_fn(200, 200, |x, y| {
+            Luma([if (50..150).contains(&x) && (50..150).contains(&y) {
+                255
+            } else {
+                0
+            }])
+        });
+        let c = compactness_of_mask(&square).expect("one blob");
+        // A true square has 4/π ≈ 1.27; vgr-vision's chain-code perimeter is
+        // scaled for the mean over edge orientations, so axis-aligned edges
+        // read 5 % short and the square about 1.14 — still far from round.
+        assert!((1.10..1.30).contains(&c), "{c}");
+        assert_eq!(compactness_of_mask(&GrayImage::new(10, 10)), None);
+    }
+}

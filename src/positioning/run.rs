@@ -18,9 +18,11 @@ use crate::error::{Device, Error};
 /// A shared computed-kinematics model.
 pub type SharedKinematics = Arc<dyn ComputedKinematics + Send + Sync>;
 
-/// How long one iteration takes, for the simulated-time column of the
-/// records (the positioner itself has no clock). The defaults give the
-/// thesis' pace of roughly 1.5 Hz for short moves.
+/// How long one iteration takes, for the time column of the records when
+/// the cameras' frames carry no timestamps (the positioner itself has no
+/// clock; with timestamps, as from the simulator, those are used and only
+/// `process_s` is added). The defaults give the thesis' pace of roughly
+/// 1.5 Hz for short moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CycleTime {
@@ -113,6 +115,8 @@ impl PositioningRun {
 /// Everything a positioning run needs besides the devices: the strategy,
 /// the servo's gains, limits and geometry, the calibrations, the vision.
 ///
+/// Cloning is cheap: the models and the estimator are shared.
+///
 /// ```no_run
 /// # fn demo<E: vgr::hal::Camera, S: vgr::hal::Camera, A: vgr::hal::Arm>(
 /// #     rig: &mut vgr::positioning::Rig<E, S, A>,
@@ -127,6 +131,7 @@ impl PositioningRun {
 /// println!("{} in {:.1} s", run.outcome, run.elapsed_s);
 /// # Ok(()) }
 /// ```
+#[derive(Clone)]
 pub struct Positioner {
     /// The strategy.
     pub strategy: Strategy,
@@ -147,7 +152,7 @@ pub struct Positioner {
     pub reference: Option<ImageState>,
     linear: Option<SharedKinematics>,
     neural: Option<SharedKinematics>,
-    estimator: Box<dyn StateEstimator + Send + Sync>,
+    estimator: Arc<dyn StateEstimator + Send + Sync>,
 }
 
 impl std::fmt::Debug for Positioner {
@@ -181,7 +186,7 @@ impl Positioner {
             reference: None,
             linear: None,
             neural: None,
-            estimator: Box::new(estimator),
+            estimator: Arc::new(estimator),
         }
     }
 
@@ -278,14 +283,23 @@ impl Positioner {
             positioner = positioner.with_reference_state(reference);
         }
 
+        // Simulated time: from the eye camera's frame clock when it has one,
+        // else from the cycle model.
         let mut time = 0.0;
+        let mut clock_start = None;
         let mut lost_because = None;
         loop {
             let pose = rig.pose()?;
             let mut attempt = 0;
             let state = loop {
                 let (eye, side, state) = self.measure(rig)?;
-                time += self.cycle.capture_s + self.cycle.process_s;
+                match eye.timestamp {
+                    Some(stamp) => {
+                        let start = *clock_start.get_or_insert(stamp);
+                        time = stamp.saturating_sub(start).as_secs_f64() + self.cycle.process_s;
+                    }
+                    None => time += self.cycle.capture_s + self.cycle.process_s,
+                }
                 observer(FrameView {
                     index: positioner.trace().records.len(),
                     pose,
@@ -310,7 +324,9 @@ impl Positioner {
             match positioner.step(observation)? {
                 Decision::Move { target, .. } => {
                     rig.move_to(target)?;
-                    time += self.cycle.move_s(&pose, &target);
+                    if clock_start.is_none() {
+                        time += self.cycle.move_s(&pose, &target);
+                    }
                 }
                 Decision::Finished(outcome) => {
                     if state.is_some() {

@@ -242,14 +242,14 @@ impl Default for BinsConfig {
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ClassifierConfig {
     /// A part is accepted as an intact cup when its compactness p²/(4πA)
-    /// (Eq. 43, 1 for a circle) is at most this. Default 1.15.
+    /// (Eq. 43, 1 for a circle) is at most this. Default 1.07.
     pub max_compactness: f64,
 }
 
 impl Default for ClassifierConfig {
     fn default() -> Self {
         Self {
-            max_compactness: 1.15,
+            max_compactness: 1.07,
         }
     }
 }

@@ -27,6 +27,8 @@ mod geometry;
 mod perception;
 mod position;
 mod record;
+#[cfg(feature = "sim")]
+pub mod scenarios;
 mod search;
 mod sequence;
 

@@ -4,7 +4,7 @@
 
 use image::GrayImage;
 use vgr_grasp::{Gripper, PlanReport, plan_grasp};
-use vgr_kinematics::{ImageState, WorldPose};
+use vgr_kinematics::WorldPose;
 use vgr_vision::{
     VisionError, boundary_image, fill_holes, find_target, label_blobs, measure_side_gap,
 };
@@ -13,7 +13,6 @@ use super::config::{CellConfig, VisionConfig};
 use super::error::CellError;
 use super::geometry::{Pixel, part_top_height, px_per_mm_at_plane};
 use super::record::Observation;
-use crate::positioning::StateEstimator;
 
 /// The part as one eye-camera frame shows it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,27 +55,6 @@ pub fn compactness_of_mask(mask: &GrayImage) -> Option<f64> {
         .iter()
         .max_by_key(|b| b.area)
         .map(|b| b.compactness())
-}
-
-/// The eye and side frames → the image state `(u, v, w, θ)` the positioner
-/// regulates: the target's centroid and major-axis angle in the eye view, the
-/// gripper-to-part gap in the side view.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct CellEstimator {
-    pub(crate) vision: VisionConfig,
-}
-
-impl StateEstimator for CellEstimator {
-    fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError> {
-        let target = find_target(eye, &self.vision.target)?;
-        let gap = measure_side_gap(side, &self.vision.side)?;
-        Ok(ImageState::new(
-            target.blob.centroid.0,
-            target.blob.centroid.1,
-            gap.w,
-            target.blob.orientation,
-        ))
-    }
 }
 
 /// Everything measured and planned at the grasp height.

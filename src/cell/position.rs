@@ -10,10 +10,9 @@ use vgr_servo::{Envelope as ServoEnvelope, Outcome as ServoOutcome, RunTrace, St
 
 use super::config::{CellConfig, Envelope};
 use super::error::CellError;
-use super::perception::CellEstimator;
 use super::record::{Device, Event, Outcome, Stage};
 use super::{Calibrations, cycle::Cycle};
-use crate::positioning::{Positioner, Rig};
+use crate::positioning::{Positioner, Rig, VisionEstimator};
 
 /// A hybrid strategy needs its model.
 pub(crate) fn check_calibrations(
@@ -91,8 +90,9 @@ fn positioner(config: &CellConfig, calibrations: &Calibrations) -> Result<Positi
     let mut positioner = Positioner::new(
         p.strategy,
         geometry,
-        CellEstimator {
-            vision: config.vision,
+        VisionEstimator {
+            eye: config.vision.target,
+            side: config.vision.side,
         },
     )
     .with_config(servo);

@@ -15,9 +15,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use vgr::cell::scenarios::{Scenario, random_scenarios, sim_devices, thesis_scenarios};
-use vgr::cell::{Calibrations, CellConfig, Outcome, PartRecord, SortingCell};
+use vgr::cell::{
+    CalibrationPlan, Calibrations, CellConfig, Outcome, PartRecord, SortingCell, calibrate,
+};
+use vgr::positioning::Rig;
 use vgr::servo::Strategy;
-use vgr::sim::{SimCell, SimConfig};
+use vgr::sim::{LibraryPart, PartPose, SimCell, SimConfig};
 
 struct Args {
     seed: u64,
@@ -74,12 +77,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(s) = args.strategy {
         config.positioning.strategy = s;
     }
-    // Until the calibrations are wired in: visual servoing.
-    config.positioning.strategy = Strategy::VisualServo;
     std::fs::create_dir_all(&args.out)?;
 
     let sim = SimCell::new(SimConfig::default(), args.seed)?;
-    let mut cell = SortingCell::new(config, sim_devices(&sim), Calibrations::default())?;
+    let calibrations = calibrate_on(&sim, &config)?;
+    let mut cell = SortingCell::new(config, sim_devices(&sim), calibrations)?;
     let clock = sim.clone();
     cell = cell.with_clock(move || clock.time().as_secs_f64());
 
@@ -109,6 +111,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     print_table(&rows);
     println!("wall time {:.2} s", wall.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// The calibration run of §4.1 and §6.2 on a good cup at the table centre.
+fn calibrate_on(
+    sim: &SimCell,
+    config: &CellConfig,
+) -> Result<Calibrations, Box<dyn std::error::Error>> {
+    let t = Instant::now();
+    let t_sim = sim.time().as_secs_f64();
+    sim.clear_parts();
+    sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))?;
+    let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
+    let (calibrations, report) = calibrate(&mut rig, config, &CalibrationPlan::default())?;
+    sim.clear_parts();
+    println!(
+        "calibrated: reference w = {:.1} px at z = {:.1} mm; linear on {} samples, network on {} ({}), {} skipped; {:.1} s wall, {:.0} s simulated",
+        report.reference_state.w,
+        report.reference_pose.z,
+        report.linear_samples,
+        report.neural_samples,
+        report
+            .neural_training
+            .map_or("not trained".into(), |(e, err)| format!(
+                "{e} epochs, error {err:.4}"
+            )),
+        report.skipped,
+        t.elapsed().as_secs_f64(),
+        sim.time().as_secs_f64() - t_sim,
+    );
+    Ok(calibrations)
 }
 
 fn slug(name: &str) -> String {

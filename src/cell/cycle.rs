@@ -90,6 +90,7 @@ where
             let approach =
                 WorldPose::new(pose.pose.x, pose.pose.y, observe_pose.z, pose.pose.theta);
             self.move_to(approach, "grasp approach")?;
+            self.snapshot("TURNED");
             self.move_to(pose.pose, "grasp pose")?;
             let result = self.close_gripper()?;
             self.record.attempts.push(GraspAttempt {
@@ -228,6 +229,7 @@ where
         let carry_z = c.motion.carry_z_mm;
         let here = self.arm_pose()?;
         self.move_to(WorldPose::new(here.x, here.y, carry_z, here.theta), "lift")?;
+        self.snapshot("LIFTED");
         let over_bin = WorldPose::new(bin.x_mm, bin.y_mm, carry_z, here.theta);
         self.move_to(over_bin, "over the bin")?;
         self.move_to(
@@ -281,6 +283,27 @@ where
             gripper_open,
             arm_pose,
             inside_envelope: arm_pose.is_some_and(|p| envelope.contains(&p)),
+        }
+    }
+
+    /// An eye-camera frame for the sequence picture only: a failed capture
+    /// does not stop the cycle (a dropped frame is still recorded).
+    fn snapshot(&mut self, label: &str) {
+        match self.cell.devices.eye.capture() {
+            Ok(frame) => self
+                .record
+                .frames
+                .grasping
+                .push((label.to_string(), frame.image)),
+            Err(e) if e.kind() == ErrorKind::Timeout => {
+                self.record.events.push(Event::FrameDropped {
+                    device: Device::EyeCamera,
+                    stage: self.stage,
+                });
+            }
+            Err(e) => self.record.events.push(Event::SnapshotFailed {
+                message: e.to_string(),
+            }),
         }
     }
 

@@ -27,6 +27,10 @@ pub enum CellError {
     /// The grasp planner refused its input.
     #[error("grasp planning: {0}")]
     Grasp(#[from] vgr_grasp::GraspError),
+    /// The positioning loop or the calibration routine failed (a device
+    /// error, a servo that did not converge on the reference).
+    #[error("positioning: {0}")]
+    Positioning(#[from] crate::Error),
     /// A camera-model computation failed.
     #[error("kinematics: {0}")]
     Kinematics(#[from] KinematicsError),

@@ -18,6 +18,7 @@
 //! 6. records everything in a [`PartRecord`], and — however the cycle ended —
 //!    leaves the gripper open and the arm at home inside the envelope.
 
+mod calibrate;
 mod classify;
 mod config;
 mod cycle;
@@ -32,6 +33,7 @@ pub mod scenarios;
 mod search;
 mod sequence;
 
+pub use calibrate::{CalibrationPlan, CalibrationReport, calibrate};
 pub use classify::{Decision, classify};
 pub use config::{
     BinConfig, BinsConfig, CellConfig, ClassifierConfig, Envelope, GripperConfig, MotionConfig,

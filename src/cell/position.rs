@@ -77,7 +77,10 @@ impl<C: Camera> Camera for Counting<'_, C> {
 }
 
 /// Builds the positioner the configuration describes.
-fn positioner(config: &CellConfig, calibrations: &Calibrations) -> Result<Positioner, CellError> {
+pub(crate) fn positioner(
+    config: &CellConfig,
+    calibrations: &Calibrations,
+) -> Result<Positioner, CellError> {
     let p = &config.positioning;
     // The side-camera scale at the work area: world x = 0, where the parts lie.
     let geometry = ServoGeometry::from_cameras(

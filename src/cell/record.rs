@@ -192,6 +192,11 @@ pub enum Event {
         /// Where in the cycle.
         stage: Stage,
     },
+    /// A capture for the sequence picture failed (the cycle went on).
+    SnapshotFailed {
+        /// The device's message.
+        message: String,
+    },
     /// No part at home; the search pattern found one at this pose.
     FoundBySearch {
         /// The search pose that saw it.
@@ -287,6 +292,10 @@ pub struct CycleFrames {
     pub servo: Vec<image::GrayImage>,
     /// The eye-camera frame the (last) grasp was planned on.
     pub grasp: Option<image::GrayImage>,
+    /// Eye-camera frames of the grasp itself, labelled ("TURNED" over the
+    /// grasp, "LIFTED" with the part): they fill the first six panels of the
+    /// sequence when positioning took fewer than six frames.
+    pub grasping: Vec<(String, image::GrayImage)>,
 }
 
 /// Everything the cell did with one part.
@@ -379,6 +388,7 @@ impl PartRecord {
         let input = super::sequence::SequenceInput {
             title: title.to_string(),
             servo_frames: &self.frames.servo,
+            extra_frames: &self.frames.grasping,
             grasp_frame: self.frames.grasp.as_ref(),
             samples: &samples,
             chosen,

@@ -32,6 +32,9 @@ pub struct SequenceInput<'a> {
     /// Every eye-camera frame of the positioning run, in order; six are
     /// picked, evenly spaced from the first to the last.
     pub servo_frames: &'a [GrayImage],
+    /// Labelled frames shown after the servo frames when there are fewer
+    /// than six of those.
+    pub extra_frames: &'a [(String, GrayImage)],
     /// The eye-camera frame the grasp was planned on.
     pub grasp_frame: Option<&'a GrayImage>,
     /// Every grasp the planner sampled, as contact pairs (px).
@@ -89,6 +92,13 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
         let mut rgb = to_rgb(&shrink_gray(&input.servo_frames[i], shrink));
         mark_centre(&mut rgb);
         panels.push((format!("{} {label}", k + 1), rgb));
+    }
+    for (label, frame) in input.extra_frames {
+        if panels.len() >= 6 {
+            break;
+        }
+        let rgb = to_rgb(&shrink_gray(frame, shrink));
+        panels.push((format!("{} {label}", panels.len() + 1), rgb));
     }
     while panels.len() < 6 {
         panels.push((format!("{} -", panels.len() + 1), blank(pw, ph)));
@@ -319,6 +329,7 @@ mod tests {
         let input = SequenceInput {
             title: "TEST".into(),
             servo_frames: &frames,
+            extra_frames: &[],
             grasp_frame: Some(&frame),
             samples: &[((10.0, 10.0), (50.0, 40.0))],
             chosen: Some(((10.0, 24.0), (54.0, 24.0))),

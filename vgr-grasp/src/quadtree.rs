@@ -38,28 +38,41 @@ pub(crate) struct BoundarySet {
 }
 
 impl BoundarySet {
-    /// One pass over the image. Rows without boundary are skipped with a
-    /// branch-free OR-reduction the compiler vectorises.
+    /// One pass over the image, 32 bytes at a time: a block that is all
+    /// background or all interior (most of the frame) is skipped with two
+    /// word compares, and only the rest is looked at byte by byte.
     pub fn collect(raster: &Raster<'_>) -> Option<Self> {
         let mut pixels = Vec::new();
         let (mut left, mut top, mut right, mut bottom) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
+        let mut visit = |x: i32, y: i32, g: u8| {
+            if is_boundary_level(g) {
+                left = left.min(x);
+                right = right.max(x + 1);
+                top = top.min(y);
+                bottom = bottom.max(y + 1);
+                pixels.push(BoundaryPixel { x, y, level: g });
+            }
+        };
         for y in 0..raster.height {
             let row = raster.row(y);
-            let any = row
-                .iter()
-                .fold(0u8, |acc, &g| acc | u8::from(is_boundary_level(g)));
-            if any == 0 {
-                continue;
-            }
-            top = top.min(y);
-            bottom = bottom.max(y + 1);
-            for (x, &g) in row.iter().enumerate() {
-                if is_boundary_level(g) {
-                    let x = x as i32;
-                    left = left.min(x);
-                    right = right.max(x + 1);
-                    pixels.push(BoundaryPixel { x, y, level: g });
+            let blocks = row.chunks_exact(32);
+            let tail_start = row.len() - blocks.remainder().len();
+            for (c, block) in blocks.enumerate() {
+                let word = |i: usize| {
+                    let mut b = [0u8; 8];
+                    b.copy_from_slice(&block[8 * i..8 * i + 8]);
+                    u64::from_le_bytes(b)
+                };
+                let (w0, w1, w2, w3) = (word(0), word(1), word(2), word(3));
+                if (w0 | w1 | w2 | w3) == 0 || (w0 & w1 & w2 & w3) == u64::MAX {
+                    continue;
                 }
+                for (i, &g) in block.iter().enumerate() {
+                    visit((c * 32 + i) as i32, y, g);
+                }
+            }
+            for (i, &g) in row[tail_start..].iter().enumerate() {
+                visit((tail_start + i) as i32, y, g);
             }
         }
         (!pixels.is_empty()).then_some(Self {
@@ -76,7 +89,7 @@ impl BoundarySet {
     pub fn half_diagonal(&self) -> f64 {
         let w = f64::from(self.right - self.left);
         let h = f64::from(self.bottom - self.top);
-        (w.hypot(h) / 2.0).max(1.0)
+        ((w * w + h * h).sqrt() / 2.0).max(1.0)
     }
 }
 
@@ -122,10 +135,13 @@ impl Level {
         let xs = edges(set.left, set.right);
         let ys = edges(set.top, set.bottom);
         let mut stats = vec![AxialSum::default(); (n * n) as usize];
-        let (w, h) = (set.right - set.left, set.bottom - set.top);
+        // Column and row → cell lookups: two divisions per pixel otherwise.
+        let lookup =
+            |span: i32| -> Vec<u32> { (0..span).map(|d| cell_index(d, span, n)).collect() };
+        let (col, row) = (lookup(set.right - set.left), lookup(set.bottom - set.top));
         for p in &set.pixels {
-            let i = cell_index(p.x - set.left, w, n);
-            let j = cell_index(p.y - set.top, h, n);
+            let i = col[(p.x - set.left) as usize];
+            let j = row[(p.y - set.top) as usize];
             stats[(j * n + i) as usize].add(table, p.level);
         }
         let mut kept = vec![false; (n * n) as usize];

@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use vgr::cell::scenarios::{Scenario, random_scenarios, sim_devices, thesis_scenarios};
 use vgr::cell::{
-    CalibrationPlan, Calibrations, CellConfig, Outcome, PartRecord, SortingCell, calibrate,
+    Calibrations, CellConfig, Outcome, PartRecord, SortingCell, calibrate, quick_calibration_plan,
 };
 use vgr::positioning::Rig;
 use vgr::servo::Strategy;
@@ -123,20 +123,19 @@ fn calibrate_on(
     sim.clear_parts();
     sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))?;
     let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
-    let (calibrations, report) = calibrate(&mut rig, config, &CalibrationPlan::default())?;
+    let (calibrations, run) = calibrate(&mut rig, config, &quick_calibration_plan())?;
     sim.clear_parts();
+    let training = run.neural.report();
     println!(
-        "calibrated: reference w = {:.1} px at z = {:.1} mm; linear on {} samples, network on {} ({}), {} skipped; {:.1} s wall, {:.0} s simulated",
-        report.reference_state.w,
-        report.reference_pose.z,
-        report.linear_samples,
-        report.neural_samples,
-        report
-            .neural_training
-            .map_or("not trained".into(), |(e, err)| format!(
-                "{e} epochs, error {err:.4}"
-            )),
-        report.skipped,
+        "calibrated on a good cup: reference w = {:.1} px at z = {:.1} mm; linear on {} samples, \
+         network on {} ({} epochs, error {:.4}), {} skipped; {:.1} s wall, {:.0} s simulated",
+        run.reference_state.w,
+        run.reference_pose.z,
+        run.linear_samples.len(),
+        run.network_samples.len(),
+        training.epochs,
+        training.final_error,
+        run.skipped,
         t.elapsed().as_secs_f64(),
         sim.time().as_secs_f64() - t_sim,
     );

@@ -30,6 +30,8 @@ pub struct CellConfig {
     pub planner: PlannerConfig,
     /// Getting onto the part: strategy, desired state, servo limits, gains.
     pub positioning: PositioningConfig,
+    /// Which planned grasps the cell executes.
+    pub grasping: GraspingConfig,
     /// Where the cell moves between stations.
     pub motion: MotionConfig,
     /// The search pattern used when no part is in view.
@@ -61,6 +63,26 @@ pub struct GripperConfig {
     /// Direction the jaws close along, in the tool frame, rad from tool `+x`.
     /// Default 0 (the jaws close along tool x, as vgr-sim's gripper does).
     pub jaw_axis_rad: f64,
+    /// Safety margin around the fingers for the planner, mm: it plans with
+    /// the opening narrowed and the finger footprint grown by this on every
+    /// side, so a grasp survives the arm's and the camera model's few
+    /// millimetres of error. Default 3.
+    pub clearance_mm: f64,
+}
+
+impl GripperConfig {
+    /// The gripper as the planner sees it, in pixels at `px_per_mm`: the
+    /// opening narrowed by the clearance on both sides, the finger footprint
+    /// grown by it, so the modelled fingers cover the real ones with margin.
+    pub fn planner_gripper(&self, px_per_mm: f64) -> vgr_grasp::Gripper {
+        let c = self.clearance_mm;
+        vgr_grasp::Gripper::new(
+            self.min_opening_mm * px_per_mm,
+            (self.max_opening_mm - 2.0 * c) * px_per_mm,
+            (self.finger_width_mm + 2.0 * c) * px_per_mm,
+            (self.finger_depth_mm + 2.0 * c) * px_per_mm,
+        )
+    }
 }
 
 impl Default for GripperConfig {
@@ -71,6 +93,7 @@ impl Default for GripperConfig {
             finger_width_mm: 14.0,
             finger_depth_mm: 10.0,
             jaw_axis_rad: 0.0,
+            clearance_mm: 3.0,
         }
     }
 }
@@ -140,6 +163,28 @@ impl Default for PositioningConfig {
             servo: ServoConfig::default(),
             gains: None,
             lost_retries: 1,
+        }
+    }
+}
+
+/// Which planned grasps the cell executes, and how it re-plans for the retry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct GraspingConfig {
+    /// Execute only grasps whose contact line lies inside both friction
+    /// cones (Nguyen's force closure, as the planner reports it). Default true.
+    pub require_force_closure: bool,
+    /// Plan the retry through every quadtree level (no early stop), so it has
+    /// more grasps to choose from than the first plan. Default true.
+    pub retry_all_levels: bool,
+}
+
+impl Default for GraspingConfig {
+    fn default() -> Self {
+        Self {
+            require_force_closure: true,
+            retry_all_levels: true,
         }
     }
 }
@@ -366,12 +411,18 @@ impl CellConfig {
         positive("gripper.finger_width_mm", g.finger_width_mm)?;
         positive("gripper.finger_depth_mm", g.finger_depth_mm)?;
         finite("gripper.jaw_axis_rad", g.jaw_axis_rad)?;
-        if g.min_opening_mm >= g.max_opening_mm {
+        if !(g.clearance_mm.is_finite() && g.clearance_mm >= 0.0) {
+            return Err(CellError::config(
+                "gripper.clearance_mm",
+                format!("must be finite and non-negative, got {}", g.clearance_mm),
+            ));
+        }
+        if g.min_opening_mm >= g.max_opening_mm - 2.0 * g.clearance_mm {
             return Err(CellError::config(
                 "gripper.min_opening_mm",
                 format!(
-                    "must be below max_opening_mm ({} >= {})",
-                    g.min_opening_mm, g.max_opening_mm
+                    "must be below max_opening_mm less twice the clearance ({} >= {} - 2·{})",
+                    g.min_opening_mm, g.max_opening_mm, g.clearance_mm
                 ),
             ));
         }
@@ -505,6 +556,23 @@ mod tests {
         let mut c = CellConfig::default();
         c.retries.grasp_attempts = 0;
         assert!(c.validate().is_err());
+    }
+
+    #[test]
+    fn the_planner_gripper_covers_the_real_fingers_with_the_clearance() {
+        let g = GripperConfig::default();
+        let p = g.planner_gripper(2.0);
+        // 90 mm opening less 2 × 3 mm, at 2 px/mm.
+        assert_eq!(p.max_opening, 168.0);
+        assert_eq!(p.min_opening, 10.0);
+        // Modelled finger from (84/2) to (84/2 + 16) mm covers the real one
+        // from 45 to 55 mm with 3 mm on each side.
+        assert_eq!(p.finger_depth, 32.0);
+        assert_eq!(p.finger_width, 40.0);
+        let inner = p.max_opening / 2.0 / 2.0;
+        let outer = inner + p.finger_depth / 2.0;
+        assert!(inner <= g.max_opening_mm / 2.0 - 3.0 + 1e-12);
+        assert!(outer >= g.max_opening_mm / 2.0 + g.finger_depth_mm + 3.0 - 1e-12);
     }
 
     #[test]

@@ -59,7 +59,7 @@ where
 
         self.stage = Stage::Planning;
         let observe_pose = self.arm_pose()?;
-        let mut planned = self.observe_and_plan(observe_pose)?;
+        let mut planned = self.observe_and_plan(observe_pose, false)?;
         let decision = classify(planned.compactness, &self.config().classifier);
         self.record.compactness = Some(planned.compactness);
         self.record.decision = Some(decision);
@@ -75,7 +75,7 @@ where
                 // skipped and the next best is used.
                 self.stage = Stage::Planning;
                 self.move_to(observe_pose, "observation pose")?;
-                planned = self.observe_and_plan(observe_pose)?;
+                planned = self.observe_and_plan(observe_pose, true)?;
                 self.stage = Stage::Grasping;
             }
             let Some((grasp, pose)) = self.choose_grasp(&planned, &tried)? else {
@@ -157,15 +157,21 @@ where
         end
     }
 
-    /// Captures both cameras at `pose`, measures the part and plans a grasp.
-    fn observe_and_plan(&mut self, pose: WorldPose) -> Result<Planned, Outcome> {
+    /// Captures both cameras at `pose`, measures the part and plans a grasp
+    /// (for a retry, through every level when so configured).
+    fn observe_and_plan(&mut self, pose: WorldPose, retry: bool) -> Result<Planned, Outcome> {
         let eye = self.capture_eye()?;
         let side = self.capture_side()?;
-        let planned = perception::observe_and_plan(&eye.image, &side.image, &pose, self.config())
-            .map_err(|e| Outcome::VisionFault {
-            stage: self.stage,
-            message: e.to_string(),
-        })?;
+        let mut planner = self.config().planner;
+        if retry && self.config().grasping.retry_all_levels {
+            planner.early_stop = false;
+        }
+        let planned =
+            perception::observe_and_plan(&eye.image, &side.image, &pose, self.config(), &planner)
+                .map_err(|e| Outcome::VisionFault {
+                stage: self.stage,
+                message: e.to_string(),
+            })?;
         let Some(planned) = planned else {
             return Err(Outcome::PartLost { stage: self.stage });
         };
@@ -187,7 +193,13 @@ where
         let obs = &planned.observation;
         let grasp_z = (obs.part_top_mm - c.motion.grasp_depth_mm.min(obs.part_top_mm / 2.0))
             .max(c.motion.min_tool_z_mm);
-        for grasp in &planned.plan.ranked {
+        let closure = c.grasping.require_force_closure;
+        for grasp in planned
+            .plan
+            .ranked
+            .iter()
+            .filter(|g| g.force_closure || !closure)
+        {
             let pose = grasp_pose(
                 &c.eye_camera,
                 &obs.pose,

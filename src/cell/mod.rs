@@ -33,11 +33,11 @@ pub mod scenarios;
 mod search;
 mod sequence;
 
-pub use calibrate::{CalibrationPlan, CalibrationReport, calibrate};
+pub use calibrate::{calibrate, quick_calibration_plan};
 pub use classify::{Decision, classify};
 pub use config::{
-    BinConfig, BinsConfig, CellConfig, ClassifierConfig, Envelope, GripperConfig, MotionConfig,
-    PositioningConfig, RetryConfig, SearchConfig, VisionConfig,
+    BinConfig, BinsConfig, CellConfig, ClassifierConfig, Envelope, GraspingConfig, GripperConfig,
+    MotionConfig, PositioningConfig, RetryConfig, SearchConfig, VisionConfig,
 };
 pub use error::CellError;
 pub use geometry::{

@@ -73,6 +73,7 @@ pub(crate) fn observe_and_plan(
     side: &GrayImage,
     pose: &WorldPose,
     config: &CellConfig,
+    planner: &vgr_grasp::PlannerConfig,
 ) -> Result<Option<Planned>, CellError> {
     let target = match find_target(eye, &config.vision.target) {
         Ok(t) => t,
@@ -82,13 +83,7 @@ pub(crate) fn observe_and_plan(
     let gap = measure_side_gap(side, &config.vision.side)?;
     let part_top_mm = part_top_height(&config.side_camera, &config.eye_camera, pose, gap.w)?;
     let px_per_mm = px_per_mm_at_plane(&config.eye_camera, pose, part_top_mm)?;
-    let g = &config.gripper;
-    let gripper = Gripper::new(
-        g.min_opening_mm * px_per_mm,
-        g.max_opening_mm * px_per_mm,
-        g.finger_width_mm * px_per_mm,
-        g.finger_depth_mm * px_per_mm,
-    );
+    let gripper = config.gripper.planner_gripper(px_per_mm);
     // The planner and the classifier see the outline: holes filled (§3.3).
     let mask = fill_holes(&target.mask(eye)?);
     let labelling = label_blobs(&mask);
@@ -98,7 +93,7 @@ pub(crate) fn observe_and_plan(
         .max_by_key(|b| b.area)
         .ok_or(VisionError::NoTarget { blobs: 0 })?;
     let boundary = boundary_image(&mask, &config.vision.shell)?;
-    let plan = plan_grasp(&boundary, blob.centroid, &gripper, &config.planner)?;
+    let plan = plan_grasp(&boundary, blob.centroid, &gripper, planner)?;
     Ok(Some(Planned {
         observation: Observation {
             pose: *pose,

@@ -2,7 +2,7 @@
 //! `examples/cell.toml` is the complete default configuration.
 
 use vgr::cell::CellConfig;
-use vgr::servo::{GainSchedule, Strategy};
+use vgr::servo::{GainSchedule, Gains, Strategy};
 
 const CELL_TOML: &str = include_str!("../examples/cell.toml");
 
@@ -39,15 +39,25 @@ fn the_example_config_names_every_section() {
 
 #[test]
 fn the_commented_gain_example_is_valid() {
-    let text = "[positioning]\nstrategy = \"LookAndMoveHybrid\"\n\
-        [positioning.gains]\nswitch_px = 15.0\n\
-        high = { p = [0.85, 0.85, 0.85, 0.85], d = [0.0, 0.0, 0.0, 0.0] }\n\
-        low  = { p = [0.9, 0.9, 0.9, 0.9],     d = [0.0, 0.0, 0.0, 0.0] }\n";
-    let c = CellConfig::from_toml_str(text).expect("gain example parses");
+    // The commented-out [positioning.gains] block of examples/cell.toml,
+    // uncommented, parses to exactly what it says.
+    let block: String = CELL_TOML
+        .lines()
+        .skip_while(|l| !l.starts_with("# [positioning.gains]"))
+        .take_while(|l| l.starts_with('#'))
+        .map(|l| format!("{}\n", l.trim_start_matches('#').trim_start()))
+        .collect();
+    assert!(block.contains("switch_px"), "gain example not found");
+    let text = format!("[positioning]\nstrategy = \"LookAndMoveHybrid\"\n{block}");
+    let c = CellConfig::from_toml_str(&text).expect("gain example parses");
     assert_eq!(c.positioning.strategy, Strategy::LookAndMoveHybrid);
     assert_eq!(
         c.positioning.gains,
-        Some(GainSchedule::for_strategy(Strategy::LookAndMoveHybrid))
+        Some(GainSchedule {
+            high: Gains::uniform(0.8, 0.0),
+            low: Gains::uniform(0.9, 0.0),
+            switch_px: 15.0,
+        })
     );
 }
 

@@ -8,7 +8,7 @@
 use vgr_grasp::PlannerConfig;
 use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
 use vgr_servo::{GainSchedule, ServoConfig, Strategy};
-use vgr_vision::{BlobFilter, ShellParams, SideGapConfig, TargetConfig};
+use vgr_vision::{BlobFilter, ShellParams, SideGapConfig, TargetConfig, ThresholdLevel};
 
 use super::error::CellError;
 
@@ -104,9 +104,12 @@ impl Default for GripperConfig {
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct VisionConfig {
     /// The eye-in-hand target finder. Default: vgr-vision's (bright part on a
-    /// dark table, Otsu threshold, largest blob) with the size filter opened
-    /// to 100–200 000 px, because a 70 mm cup 220 mm below the camera covers
-    /// about 50 000 px.
+    /// dark table, largest blob) with two changes: a fixed threshold of 130
+    /// (Eq. 6) instead of Otsu's, because Otsu splits an empty table along its
+    /// lighting gradient and "finds" its brighter half (the thesis assumes
+    /// good contrast, §2.1: the simulated table is ~70, parts ~190–215); and
+    /// the size filter opened to 100–200 000 px, because a 70 mm cup 220 mm
+    /// below the camera covers about 50 000 px.
     pub target: TargetConfig,
     /// The side-camera gap measurement (`w`). Default: vgr-vision's.
     pub side: SideGapConfig,
@@ -119,6 +122,7 @@ impl Default for VisionConfig {
     fn default() -> Self {
         Self {
             target: TargetConfig {
+                level: ThresholdLevel::Fixed(130),
                 filter: BlobFilter {
                     max_area: 200_000,
                     ..BlobFilter::default()

@@ -1,0 +1,353 @@
+//! The sorting cell end to end on the simulated cell: the five thesis
+//! scenarios against the simulator's ground truth, and fault runs that must
+//! end in the right typed outcome with the cell left safe.
+
+use std::sync::OnceLock;
+
+use vgr::cell::scenarios::{Scenario, sim_devices, thesis_scenarios};
+use vgr::cell::{
+    Calibrations, CellConfig, Decision, Device, Event, GripResult, Outcome, PartRecord,
+    SortingCell, Stage, calibrate, quick_calibration_plan,
+};
+use vgr::hal::ErrorKind;
+use vgr::positioning::Rig;
+use vgr::sim::{
+    Faults, LibraryPart, Nudge, PartLocation, PartPose, SimArm, SimCamera, SimCell, SimConfig,
+    SimGripper,
+};
+
+const SEED: u64 = 11;
+
+/// One calibration for every test: fitted once on its own simulated cell
+/// (same configuration as the test cells) with a small plan, to keep the
+/// debug-mode run short.
+fn calibrations() -> Calibrations {
+    static CALIBRATIONS: OnceLock<Calibrations> = OnceLock::new();
+    CALIBRATIONS
+        .get_or_init(|| {
+            let sim = SimCell::new(SimConfig::default(), SEED).expect("default sim");
+            sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))
+                .expect("calibration cup fits");
+            let mut plan = quick_calibration_plan();
+            plan.grid.points = [5, 3, 3];
+            plan.two_box.upper.count = 150;
+            plan.two_box.lower.count = 75;
+            plan.neural.train.max_epochs = 4000;
+            let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
+            calibrate(&mut rig, &CellConfig::default(), &plan)
+                .expect("calibration converges")
+                .0
+        })
+        .clone()
+}
+
+fn cell_on(sim: &SimCell) -> SortingCell<'static, SimCamera, SimCamera, SimArm, SimGripper> {
+    let clock = sim.clone();
+    SortingCell::new(CellConfig::default(), sim_devices(sim), calibrations())
+        .expect("default config is valid")
+        .with_clock(move || clock.time().as_secs_f64())
+}
+
+/// Runs one scenario on a fresh simulated cell.
+fn run(scenario: &Scenario) -> (SimCell, PartRecord) {
+    let sim = SimCell::new(SimConfig::default(), SEED).expect("default sim");
+    scenario.present(&sim).expect("scenario fits the table");
+    let mut cell = cell_on(&sim);
+    let record = cell.sort_one();
+    (sim, record)
+}
+
+/// Every cycle, however it ended: gripper open, nothing held, arm answering
+/// from inside the envelope at home.
+fn assert_safe(sim: &SimCell, record: &PartRecord) {
+    let config = CellConfig::default();
+    assert!(
+        record.safe.is_safe(),
+        "{:?} left {:?}",
+        record.outcome,
+        record.safe
+    );
+    assert!(
+        sim.held_part().is_none(),
+        "still holding after {:?}",
+        record.outcome
+    );
+    let pose = sim.encoder_pose();
+    assert!(config.envelope.contains(&pose), "{pose:?}");
+    assert_eq!(record.safe.arm_pose, Some(config.motion.home));
+    assert_eq!(sim.gripper_opening(), sim.config().gripper.max_opening);
+}
+
+#[test]
+fn the_thesis_scenarios_are_sorted_as_the_thesis_sorted_them() {
+    let sim = SimCell::new(SimConfig::default(), SEED).expect("default sim");
+    let mut cell = cell_on(&sim);
+    for scenario in thesis_scenarios() {
+        let id = scenario.present(&sim).expect("scenario fits the table");
+        let record = cell.sort_one();
+        let expected = scenario.expected();
+        assert_eq!(
+            record.outcome,
+            Outcome::Sorted { decision: expected },
+            "{}: {} (compactness {:?})",
+            scenario.name,
+            record.outcome,
+            record.compactness
+        );
+        assert_eq!(record.decision, Some(expected), "{}", scenario.name);
+        // Ground truth: the part really is in the bin the decision names.
+        let bin = match expected {
+            Decision::Accept => "accept",
+            Decision::Reject => "reject",
+        };
+        let state = sim.part(id).expect("placed");
+        assert_eq!(
+            state.location,
+            PartLocation::Bin(bin.into()),
+            "{}",
+            scenario.name
+        );
+        // The grasp held on an attempt the record shows, with a force-closure
+        // contact width the part really has.
+        let attempt = record.successful_attempt().expect("a grasp held");
+        let GripResult::Holding { width_mm } = attempt.result else {
+            unreachable!("successful_attempt holds");
+        };
+        assert!(
+            (attempt.pose.width_mm - width_mm).abs() < 6.0,
+            "{}: planned {:.1}, held {width_mm:.1}",
+            scenario.name,
+            attempt.pose.width_mm
+        );
+        assert!(attempt.cost <= CellConfig::default().planner.accept_cost);
+        // Positioning converged within the thesis' ±5 px and was recorded.
+        let trace = record.positioning.as_ref().expect("positioning recorded");
+        assert!(matches!(
+            trace.outcome,
+            Some(vgr::servo::Outcome::Converged { .. })
+        ));
+        let obs = record.observation.expect("observed at the grasp height");
+        assert!((obs.w_px - 155.0).abs() <= 5.0, "w = {}", obs.w_px);
+        // The measured top face is the part's real height, within the side
+        // camera's few millimetres.
+        let height = scenario.part.part().height();
+        assert!(
+            (obs.part_top_mm - height).abs() < 6.0,
+            "{}: top {:.1} vs {height}",
+            scenario.name,
+            obs.part_top_mm
+        );
+        assert!(record.time_s.is_some_and(|t| t > 0.0));
+        assert!(record.plan.as_ref().is_some_and(|p| !p.samples.is_empty()));
+        assert!(record.frames.servo.len() >= 2 && record.frames.grasp.is_some());
+        assert_safe(&sim, &record);
+    }
+}
+
+#[test]
+fn a_dropped_frame_is_retried_and_recorded() {
+    let mut scenario = thesis_scenarios().remove(0);
+    // Capture 1 is the first look at home, 2 the first positioning frame.
+    scenario.faults = Faults {
+        eye: vgr::sim::CameraFaults {
+            dropped: vec![1, 3],
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let (sim, record) = run(&scenario);
+    assert_eq!(
+        record.outcome,
+        Outcome::Sorted {
+            decision: Decision::Accept
+        }
+    );
+    let drops: Vec<Stage> = record
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::FrameDropped {
+                device: Device::EyeCamera,
+                stage,
+            } => Some(*stage),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(drops, vec![Stage::Search, Stage::Positioning]);
+    assert_safe(&sim, &record);
+}
+
+#[test]
+fn a_camera_that_keeps_timing_out_is_a_typed_fault() {
+    let mut scenario = thesis_scenarios().remove(0);
+    scenario.faults.eye.dropped = vec![1, 2, 3];
+    let (sim, record) = run(&scenario);
+    assert!(
+        matches!(
+            record.outcome,
+            Outcome::HardwareFault {
+                device: Device::EyeCamera,
+                kind: ErrorKind::Timeout,
+                stage: Stage::Search,
+                ..
+            }
+        ),
+        "{:?}",
+        record.outcome
+    );
+    assert_eq!(record.events.len(), 2, "the two retried drops are recorded");
+    assert_safe(&sim, &record);
+}
+
+#[test]
+fn a_part_that_vanishes_during_positioning_is_lost() {
+    let mut scenario = thesis_scenarios().remove(0);
+    scenario.faults.vanish_at_eye_capture = Some(2);
+    let (sim, record) = run(&scenario);
+    assert_eq!(
+        record.outcome,
+        Outcome::PartLost {
+            stage: Stage::Positioning
+        }
+    );
+    assert!(
+        record.positioning.is_some(),
+        "the positioning trace is kept"
+    );
+    assert!(record.attempts.is_empty() && record.decision.is_none());
+    assert_safe(&sim, &record);
+}
+
+#[test]
+fn an_arm_fault_during_positioning_ends_the_cycle_safely() {
+    let mut scenario = thesis_scenarios().remove(0);
+    // Move 1 goes home; move 2 is the computed-kinematics move.
+    scenario.faults.arm_fault_at_move = Some(2);
+    let (sim, record) = run(&scenario);
+    assert!(
+        matches!(
+            record.outcome,
+            Outcome::HardwareFault {
+                device: Device::Arm,
+                kind: ErrorKind::Fault,
+                stage: Stage::Positioning,
+                ..
+            }
+        ),
+        "{:?}",
+        record.outcome
+    );
+    assert_safe(&sim, &record);
+}
+
+#[test]
+fn an_arm_fault_while_placing_opens_the_gripper_and_goes_home() {
+    let scenario = thesis_scenarios().remove(4);
+    let (dry, dry_record) = run(&scenario);
+    assert!(dry_record.outcome.is_sorted());
+    // A sorted cycle ends "release height, open, lift from the bin", then the
+    // safe state's move home: the release move is the third last.
+    let mut faulty = scenario.clone();
+    faulty.faults.arm_fault_at_move = Some(dry.moves() - 2);
+    let (sim, record) = run(&faulty);
+    assert!(
+        matches!(
+            record.outcome,
+            Outcome::HardwareFault {
+                device: Device::Arm,
+                kind: ErrorKind::Fault,
+                stage: Stage::Placing,
+                ..
+            }
+        ),
+        "{:?}",
+        record.outcome
+    );
+    assert!(
+        record.successful_attempt().is_some(),
+        "it was holding the part"
+    );
+    assert_safe(&sim, &record);
+}
+
+#[test]
+fn a_failed_first_grasp_is_retried_with_a_fresh_look() {
+    let scenario = thesis_scenarios().remove(0);
+    let (_, dry) = run(&scenario);
+    // The move after which the part is pushed: the approach over the first
+    // grasp (home, the positioning moves, then the approach).
+    let approach =
+        1 + dry.search_poses as u64 + dry.positioning_iterations().expect("positioned") as u64 + 1;
+    let mut nudged = scenario.clone();
+    nudged.faults.nudge = Some(Nudge {
+        at_move: approach,
+        dx: 22.0,
+        dy: -18.0,
+        dtheta: 0.0,
+    });
+    let (sim, record) = run(&nudged);
+    assert_eq!(
+        record.outcome,
+        Outcome::Sorted {
+            decision: Decision::Accept
+        },
+        "{:?}",
+        record.events
+    );
+    assert_eq!(record.attempts.len(), 2);
+    assert_eq!(record.attempts[0].result, GripResult::Empty);
+    assert!(matches!(
+        record.attempts[1].result,
+        GripResult::Holding { .. }
+    ));
+    assert!(record.events.contains(&Event::GraspEmpty { attempt: 1 }));
+    // The retry went where the part was pushed to.
+    let shift = (
+        record.attempts[1].pose.center[0] - record.attempts[0].pose.center[0],
+        record.attempts[1].pose.center[1] - record.attempts[0].pose.center[1],
+    );
+    assert!(
+        (shift.0 - 22.0).abs() < 8.0 && (shift.1 + 18.0).abs() < 8.0,
+        "{shift:?}"
+    );
+    assert_safe(&sim, &record);
+}
+
+#[test]
+fn an_empty_table_is_searched_then_reported_as_no_part() {
+    let sim = SimCell::new(SimConfig::default(), SEED).expect("default sim");
+    let mut cell = cell_on(&sim);
+    let record = cell.sort_one();
+    let rings = CellConfig::default().search.rings as usize;
+    assert_eq!(
+        record.outcome,
+        Outcome::NoPart {
+            poses_searched: 4 * rings * (rings + 1)
+        }
+    );
+    assert_safe(&sim, &record);
+}
+
+#[test]
+fn a_part_out_of_view_is_found_by_the_search_pattern() {
+    let scenario = Scenario::new(
+        "far good cup",
+        LibraryPart::GoodCup,
+        PartPose::new(-125.0, 10.0, 0.0),
+    );
+    let (sim, record) = run(&scenario);
+    assert_eq!(
+        record.outcome,
+        Outcome::Sorted {
+            decision: Decision::Accept
+        }
+    );
+    assert!(record.search_poses > 0);
+    assert!(
+        record
+            .events
+            .iter()
+            .any(|e| matches!(e, Event::FoundBySearch { .. }))
+    );
+    assert_safe(&sim, &record);
+}

@@ -5,22 +5,25 @@
 //!     [--strategy visual-servo|look-and-move|neural] [--config FILE] [--out DIR]
 //! ```
 //!
-//! Sorts the thesis' five scenarios (good, dented, badly crushed, marginal
-//! oval cup, plug contaminant), a good cup nudged during the approach (the
-//! failed-grasp recovery), and a seeded batch of random parts; prints a line
-//! per part, then the table and the totals, and writes each part's nine-frame
-//! sequence to `out/sorting/`.
+//! Calibrates (the linear grid and the network's two-box set, recorded on a
+//! good cup), then sorts the thesis' five scenarios (good, dented, badly
+//! crushed, marginal oval cup, plug contaminant), a good cup pushed after its
+//! grasp was planned (the failed-grasp recovery), and a seeded batch of
+//! random parts; prints a line per part, then the table and the totals, and
+//! writes each part's nine-frame sequence to `out/sorting/`.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use vgr::cell::scenarios::{Scenario, random_scenarios, sim_devices, thesis_scenarios};
+use vgr::cell::scenarios::{
+    Scenario, approach_move, random_scenarios, sim_devices, thesis_scenarios,
+};
 use vgr::cell::{
     Calibrations, CellConfig, Outcome, PartRecord, SortingCell, calibrate, quick_calibration_plan,
 };
 use vgr::positioning::Rig;
 use vgr::servo::Strategy;
-use vgr::sim::{LibraryPart, PartPose, SimCell, SimConfig};
+use vgr::sim::{LibraryPart, Nudge, PartPose, SimCell, SimConfig};
 
 struct Args {
     seed: u64,
@@ -81,36 +84,78 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let sim = SimCell::new(SimConfig::default(), args.seed)?;
     let calibrations = calibrate_on(&sim, &config)?;
-    let mut cell = SortingCell::new(config, sim_devices(&sim), calibrations)?;
+    let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibrations.clone())?;
     let clock = sim.clone();
     cell = cell.with_clock(move || clock.time().as_secs_f64());
 
-    let mut scenarios = thesis_scenarios();
-    scenarios.extend(random_scenarios(args.seed, args.parts));
+    let thesis = thesis_scenarios();
+    let random = random_scenarios(args.seed, args.parts);
+    let total = thesis.len() + 1 + random.len();
     let mut rows = Vec::new();
-    for (i, scenario) in scenarios.iter().enumerate() {
+    let mut report =
+        |scenario: &Scenario, record: PartRecord| -> Result<(), Box<dyn std::error::Error>> {
+            let i = rows.len();
+            println!(
+                "[{:>2}/{total}] {:<30} {} in {:.1} s sim",
+                i + 1,
+                scenario.name,
+                record.outcome,
+                record.time_s.unwrap_or(f64::NAN)
+            );
+            let file = args
+                .out
+                .join(format!("{:02}_{}.png", i + 1, slug(&scenario.name)));
+            record
+                .sequence_image(&format!("{} {}", i + 1, scenario.name.to_uppercase()), 2)
+                .save(&file)?;
+            rows.push((scenario.clone(), scenario.expected(), record));
+            Ok(())
+        };
+    for scenario in &thesis {
         scenario.present(&sim)?;
-        let record = cell.sort_one();
-        let truth = scenario.expected();
-        println!(
-            "[{:>2}/{}] {:<28} {} in {:.1} s sim",
-            i + 1,
-            scenarios.len(),
-            scenario.name,
-            record.outcome,
-            record.time_s.unwrap_or(f64::NAN)
-        );
-        let file = args
-            .out
-            .join(format!("{:02}_{}.png", i + 1, slug(&scenario.name)));
-        record
-            .sequence_image(&format!("{} {}", i + 1, scenario.name.to_uppercase()), 2)
-            .save(&file)?;
-        rows.push((scenario.clone(), truth, record));
+        report(scenario, cell.sort_one())?;
+    }
+    let (scenario, record) = recovery_demo(args.seed, &config, &calibrations)?;
+    report(&scenario, record)?;
+    for scenario in &random {
+        scenario.present(&sim)?;
+        report(scenario, cell.sort_one())?;
     }
     print_table(&rows);
     println!("wall time {:.2} s", wall.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// A good cup pushed 25 mm after its grasp was planned (the simulator's
+/// nudge fault at the approach move): the first grasp closes on nothing, the
+/// cell looks again and the retry holds. Run on a fresh cell, after a dry run
+/// on an identical one to learn which move the approach is.
+fn recovery_demo(
+    seed: u64,
+    config: &CellConfig,
+    calibrations: &Calibrations,
+) -> Result<(Scenario, PartRecord), Box<dyn std::error::Error>> {
+    let mut scenario = thesis_scenarios().remove(0);
+    let fresh = |scenario: &Scenario| -> Result<PartRecord, Box<dyn std::error::Error>> {
+        let sim = SimCell::new(SimConfig::default(), seed)?;
+        scenario.present(&sim)?;
+        let clock = sim.clone();
+        let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibrations.clone())?
+            .with_clock(move || clock.time().as_secs_f64());
+        Ok(cell.sort_one())
+    };
+    let dry = fresh(&scenario)?;
+    let Some(at_move) = approach_move(&dry) else {
+        return Ok((scenario, dry));
+    };
+    scenario.name = "good cup, pushed at approach".into();
+    scenario.faults.nudge = Some(Nudge {
+        at_move,
+        dx: 20.0,
+        dy: -15.0,
+        dtheta: 0.3,
+    });
+    Ok((scenario.clone(), fresh(&scenario)?))
 }
 
 /// The calibration run of §4.1 and §6.2 on a good cup at the table centre.

@@ -4,7 +4,7 @@
 
 use std::sync::OnceLock;
 
-use vgr::cell::scenarios::{Scenario, sim_devices, thesis_scenarios};
+use vgr::cell::scenarios::{Scenario, approach_move, sim_devices, thesis_scenarios};
 use vgr::cell::{
     Calibrations, CellConfig, Decision, Device, Event, GripResult, Outcome, PartRecord,
     SortingCell, Stage, calibrate, quick_calibration_plan,

@@ -90,7 +90,7 @@ where
             let approach =
                 WorldPose::new(pose.pose.x, pose.pose.y, observe_pose.z, pose.pose.theta);
             self.move_to(approach, "grasp approach")?;
-            self.snapshot("TURNED");
+            self.snapshot(&format!("TURNED #{attempt}"));
             self.move_to(pose.pose, "grasp pose")?;
             let result = self.close_gripper()?;
             self.record.attempts.push(GraspAttempt {

@@ -7,6 +7,7 @@ use vgr_sim::{
 
 use super::Devices;
 use super::classify::Decision;
+use super::record::PartRecord;
 
 /// One part presented to the cell.
 #[derive(Debug, Clone, PartialEq)]
@@ -122,6 +123,17 @@ pub fn random_scenarios(seed: u64, n: usize) -> Vec<Scenario> {
             )
         })
         .collect()
+}
+
+/// The number (from 1, counted within the cycle) of the arm move that
+/// brought the jaws over the first grasp: home, the search poses, the
+/// positioning moves, then the approach. A simulator nudge at that move
+/// (`Faults::nudge`) pushes the part after the grasp was planned and before
+/// the jaws come down: the failed first grasp the retry must recover from.
+pub fn approach_move(record: &PartRecord) -> Option<u64> {
+    let positioning = record.positioning_iterations()?;
+    record.attempts.first()?;
+    Some(1 + record.search_poses as u64 + positioning as u64 + 1)
 }
 
 /// The four devices of a simulated cell.

@@ -16,6 +16,8 @@ use super::geometry::Pixel;
 const CAPTION: u32 = 18;
 /// Gap between panels, px.
 const GAP: u32 = 4;
+/// At most this many sampled grasps are drawn.
+const MAX_DRAWN: usize = 120;
 
 const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
 const YELLOW: Rgb<u8> = Rgb([250, 210, 40]);
@@ -107,10 +109,19 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
     let grasp_base = input.grasp_frame.map(|f| to_rgb(&shrink_gray(f, shrink)));
     let scale = 1.0 / f64::from(shrink);
     let mut sampled = grasp_base.clone().unwrap_or_else(|| blank(pw, ph));
-    for &(a, b) in input.samples {
+    // A deep plan samples hundreds of grasps; beyond MAX_DRAWN the panel is
+    // a solid smear, so an even subset is drawn and the label says so.
+    let shown = pick_frames(input.samples.len(), MAX_DRAWN);
+    for &i in &shown {
+        let (a, b) = input.samples[i];
         draw_segment(&mut sampled, a, b, scale, YELLOW, 1);
     }
-    panels.push((format!("7 SAMPLED {}", input.samples.len()), sampled));
+    let label = if shown.len() < input.samples.len() {
+        format!("7 SAMPLED {}/{}", shown.len(), input.samples.len())
+    } else {
+        format!("7 SAMPLED {}", input.samples.len())
+    };
+    panels.push((label, sampled));
 
     let mut chosen = grasp_base.unwrap_or_else(|| blank(pw, ph));
     if let Some((a, b)) = input.chosen {

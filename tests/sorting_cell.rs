@@ -278,6 +278,7 @@ fn a_failed_first_grasp_is_retried_with_a_fresh_look() {
     // grasp (home, the positioning moves, then the approach).
     let approach =
         1 + dry.search_poses as u64 + dry.positioning_iterations().expect("positioned") as u64 + 1;
+    assert_eq!(approach_move(&dry), Some(approach));
     let mut nudged = scenario.clone();
     nudged.faults.nudge = Some(Nudge {
         at_move: approach,

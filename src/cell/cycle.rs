@@ -179,6 +179,7 @@ where
         self.record.gripper_px = Some(planned.gripper);
         self.record.plan = Some(planned.plan.clone());
         self.record.frames.grasp = Some(eye.image);
+        self.record.frames.side = Some(side.image);
         Ok(planned)
     }
 
@@ -249,6 +250,7 @@ where
             "release height",
         )?;
         self.open_gripper()?;
+        self.snapshot("RELEASED");
         self.move_to(over_bin, "lift from the bin")?;
         Ok(())
     }

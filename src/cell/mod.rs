@@ -53,6 +53,11 @@ pub use sequence::{SequenceInput, compose_sequence, pick_frames, shrink_gray};
 
 use std::sync::Arc;
 
+/// The README's code is compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+struct ReadmeDoctests;
+
 use vgr_hal::{Arm, Camera, Gripper};
 use vgr_kinematics::ComputedKinematics;
 

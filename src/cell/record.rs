@@ -296,6 +296,8 @@ pub struct CycleFrames {
     /// grasp, "LIFTED" with the part): they fill the first six panels of the
     /// sequence when positioning took fewer than six frames.
     pub grasping: Vec<(String, image::GrayImage)>,
+    /// The side-camera frame `w` was measured on at the grasp height.
+    pub side: Option<image::GrayImage>,
 }
 
 /// Everything the cell did with one part.
@@ -385,10 +387,15 @@ impl PartRecord {
             })
             .unwrap_or_default();
         let chosen = self.attempts.last().map(|a| (a.contacts[0], a.contacts[1]));
+        let mut extra = Vec::with_capacity(self.frames.grasping.len() + 1);
+        if let (Some(side), Some(obs)) = (&self.frames.side, &self.observation) {
+            extra.push((format!("SIDE W={:.0}", obs.w_px), side.clone()));
+        }
+        extra.extend(self.frames.grasping.iter().cloned());
         let input = super::sequence::SequenceInput {
             title: title.to_string(),
             servo_frames: &self.frames.servo,
-            extra_frames: &self.frames.grasping,
+            extra_frames: &extra,
             grasp_frame: self.frames.grasp.as_ref(),
             samples: &samples,
             chosen,

@@ -78,7 +78,14 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
     let width = 3 * pw + 4 * GAP;
     let height = title_h + 3 * (ph + CAPTION) + 4 * GAP;
     let mut out = RgbImage::from_pixel(width, height, BACKDROP);
-    font::draw_text(&mut out, i64::from(GAP), 6, 2, WHITE, &input.title);
+    font::draw_text(
+        &mut out,
+        i64::from(GAP),
+        6,
+        fit_scale(&input.title, width),
+        WHITE,
+        &input.title,
+    );
 
     let mut panels: Vec<(String, RgbImage)> = Vec::with_capacity(9);
     let picked = pick_frames(input.servo_frames.len(), 6);
@@ -153,10 +160,26 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
         let (col, row) = ((k % 3) as u32, (k / 3) as u32);
         let x = GAP + col * (pw + GAP);
         let y = title_h + GAP + row * (ph + CAPTION + GAP);
-        font::draw_text(&mut out, i64::from(x), i64::from(y) + 4, 2, WHITE, label);
+        font::draw_text(
+            &mut out,
+            i64::from(x),
+            i64::from(y) + 4,
+            fit_scale(label, pw),
+            WHITE,
+            label,
+        );
         image::imageops::replace(&mut out, panel, i64::from(x), i64::from(y + CAPTION));
     }
     out
+}
+
+/// Caption scale: 2 when the text fits `width`, else 1.
+fn fit_scale(text: &str, width: u32) -> u32 {
+    if font::text_width(text, 2) + 4 <= width {
+        2
+    } else {
+        1
+    }
 }
 
 /// A box-filtered reduction by an integer factor.

@@ -135,12 +135,7 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
         draw_jaws(&mut chosen, a, b, scale, input.jaw_opening_px);
         draw_segment(&mut chosen, a, b, scale, GREEN, 2);
         for p in [a, b] {
-            draw_filled_circle_mut(
-                &mut chosen,
-                ((p.0 * scale) as i32, (p.1 * scale) as i32),
-                3,
-                RED,
-            );
+            draw_dot(&mut chosen, (p.0 * scale, p.1 * scale), 3, RED);
         }
         panels.push(("8 CHOSEN GRASP".into(), chosen));
     } else {
@@ -227,19 +222,73 @@ fn mark_centre(image: &mut RgbImage) {
 }
 
 fn draw_segment(image: &mut RgbImage, a: Pixel, b: Pixel, scale: f64, color: Rgb<u8>, width: i32) {
-    let (ax, ay, bx, by) = (
-        (a.0 * scale) as f32,
-        (a.1 * scale) as f32,
-        (b.0 * scale) as f32,
-        (b.1 * scale) as f32,
-    );
-    if ![ax, ay, bx, by].iter().all(|v| v.is_finite()) {
+    let (w, h) = (f64::from(image.width()), f64::from(image.height()));
+    let Some(((ax, ay), (bx, by))) = clip_segment(
+        (a.0 * scale, a.1 * scale),
+        (b.0 * scale, b.1 * scale),
+        (-2.0, -2.0, w + 1.0, h + 1.0),
+    ) else {
         return;
-    }
+    };
+    let (ax, ay, bx, by) = (ax as f32, ay as f32, bx as f32, by as f32);
     for d in -(width / 2)..=(width - 1) / 2 {
         let d = d as f32;
         draw_line_segment_mut(image, (ax + d, ay), (bx + d, by), color);
         draw_line_segment_mut(image, (ax, ay + d), (bx, by + d), color);
+    }
+}
+
+/// Liang–Barsky: the part of segment `a`–`b` inside the box
+/// `(x0, y0, x1, y1)`, or `None` (also for non-finite input). Drawing
+/// routines overflow on far-away coordinates, so everything is clipped first.
+fn clip_segment(
+    a: Pixel,
+    b: Pixel,
+    (x0, y0, x1, y1): (f64, f64, f64, f64),
+) -> Option<(Pixel, Pixel)> {
+    if ![a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, a.0 - x0),
+        (dx, x1 - a.0),
+        (-dy, a.1 - y0),
+        (dy, y1 - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    (t0 <= t1).then(|| {
+        (
+            (a.0 + t0 * dx, a.1 + t0 * dy),
+            (a.0 + t1 * dx, a.1 + t1 * dy),
+        )
+    })
+}
+
+/// A filled dot, only when its centre lies in (or just around) the image.
+fn draw_dot(image: &mut RgbImage, p: Pixel, radius: i32, color: Rgb<u8>) {
+    let (w, h) = (f64::from(image.width()), f64::from(image.height()));
+    if p.0.is_finite()
+        && p.1.is_finite()
+        && p.0 > -10.0
+        && p.1 > -10.0
+        && p.0 < w + 10.0
+        && p.1 < h + 10.0
+    {
+        draw_filled_circle_mut(image, (p.0 as i32, p.1 as i32), radius, color);
     }
 }
 
@@ -345,6 +394,23 @@ mod tests {
         let p = pick_frames(9, 6);
         assert_eq!((p[0], p[5], p.len()), (0, 8, 6));
         assert!(p.windows(2).all(|w| w[0] < w[1]), "{p:?}");
+    }
+
+    #[test]
+    fn segments_are_clipped_to_the_box() {
+        let b = (0.0, 0.0, 10.0, 10.0);
+        assert_eq!(
+            clip_segment((-5.0, 5.0), (15.0, 5.0), b),
+            Some(((0.0, 5.0), (10.0, 5.0)))
+        );
+        assert_eq!(
+            clip_segment((2.0, 2.0), (3.0, 4.0), b),
+            Some(((2.0, 2.0), (3.0, 4.0)))
+        );
+        assert_eq!(clip_segment((-5.0, -5.0), (-1.0, 20.0), b), None);
+        assert_eq!(clip_segment((f64::NAN, 0.0), (1.0, 1.0), b), None);
+        let ((x, y), _) = clip_segment((-1e300, 5.0), (5.0, 5.0), b).expect("crosses");
+        assert_eq!((x, y), (0.0, 5.0));
     }
 
     #[test]

@@ -7,7 +7,7 @@ use vgr_hal::{Arm, Camera, ErrorKind, Frame, WorldPose};
 use vgr_kinematics::{ComputedKinematics, ImageState, ServoGeometry};
 use vgr_servo::{
     Decision, GainSchedule, HybridPositioner, Observation, Outcome, PdServo, RunTrace, ServoConfig,
-    Strategy,
+    SideDepthScaling, Strategy,
 };
 use vgr_vision::VisionError;
 
@@ -150,6 +150,9 @@ pub struct Positioner {
     /// The state the calibrations were fitted for, when it differs from the
     /// desired state.
     pub reference: Option<ImageState>,
+    /// The side-camera perspective correction of the computed move (set by
+    /// [`Calibration::positioner`](super::Calibration::positioner)).
+    pub side_depth: Option<SideDepthScaling>,
     linear: Option<SharedKinematics>,
     neural: Option<SharedKinematics>,
     estimator: Arc<dyn StateEstimator + Send + Sync>,
@@ -184,6 +187,7 @@ impl Positioner {
             capture_retries: 2,
             lost_retries: 1,
             reference: None,
+            side_depth: None,
             linear: None,
             neural: None,
             estimator: Arc::new(estimator),
@@ -224,6 +228,13 @@ impl Positioner {
 
     /// The grasping state of thesis §8.3: the target centred in the
     /// eye-in-hand image (the nominal principal point) and `w_px` in the side view.
+    ///
+    /// The thesis' 155 px suits the default simulated cell: at the side
+    /// camera's 1.5 px/mm it puts the fingertips about 105–110 mm above the
+    /// part top (perspective of the rim adds a little), the eye-in-hand
+    /// camera then sees a 70 mm cup about 250 px across with room around it,
+    /// and the fingertips stay inside the side camera's view up to about
+    /// 110 mm higher, which leaves room for the calibration boxes.
     pub fn default_desired(&self, w_px: f64) -> ImageState {
         ImageState::new(self.geometry.cx, self.geometry.cy, w_px, 0.0)
     }
@@ -281,6 +292,9 @@ impl Positioner {
         }
         if let Some(reference) = self.reference {
             positioner = positioner.with_reference_state(reference);
+        }
+        if let Some(scaling) = self.side_depth {
+            positioner = positioner.with_side_depth_scaling(scaling);
         }
 
         // Simulated time: from the eye camera's frame clock when it has one,

@@ -291,14 +291,15 @@ impl Default for BinsConfig {
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ClassifierConfig {
     /// A part is accepted as an intact cup when its compactness p²/(4πA)
-    /// (Eq. 43, 1 for a circle) is at most this. Default 1.07.
+    /// (Eq. 43, 1 for a circle) is at most this. Default 1.10: midway between
+    /// the simulated marginal oval cup (1.01) and the dented cup (1.19).
     pub max_compactness: f64,
 }
 
 impl Default for ClassifierConfig {
     fn default() -> Self {
         Self {
-            max_compactness: 1.07,
+            max_compactness: 1.10,
         }
     }
 }

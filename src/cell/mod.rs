@@ -100,6 +100,32 @@ impl std::fmt::Debug for Calibrations {
 pub type Clock<'k> = Box<dyn FnMut() -> f64 + 'k>;
 
 /// The sorting cell: configuration, devices, calibrations.
+///
+/// On the simulated cell, with visual servoing (the hybrids need a
+/// [`calibrate`] run first, as `examples/sorting_cell.rs` does):
+///
+/// ```
+/// # #[cfg(feature = "sim")] {
+/// use vgr::cell::scenarios::sim_devices;
+/// use vgr::cell::{Calibrations, CellConfig, Decision, Outcome, SortingCell};
+/// use vgr::servo::Strategy;
+/// use vgr::sim::{LibraryPart, PartPose, SimCell, SimConfig};
+///
+/// let sim = SimCell::new(SimConfig::default(), 1)?;
+/// sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(30.0, -10.0, 0.0))?;
+///
+/// let mut config = CellConfig::default();
+/// config.positioning.strategy = Strategy::VisualServo;
+/// let mut cell = SortingCell::new(config, sim_devices(&sim), Calibrations::default())?;
+/// let record = cell.sort_one();
+///
+/// assert_eq!(record.outcome, Outcome::Sorted { decision: Decision::Accept });
+/// assert!(record.compactness.is_some_and(|c| c < 1.05));
+/// assert!(record.safe.is_safe());
+/// assert_eq!(sim.bin_contents("accept").len(), 1);
+/// # }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct SortingCell<'k, E, S, A, G> {
     config: CellConfig,
     devices: Devices<E, S, A, G>,

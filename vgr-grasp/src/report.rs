@@ -268,7 +268,11 @@ mod tests {
     fn dominant_reason_is_the_most_frequent_with_ties_to_the_earlier() {
         let mut r = Rejections::default();
         assert_eq!(r.dominant(), None);
-        for why in [Rejection::Collision, Rejection::TooWide, Rejection::Collision] {
+        for why in [
+            Rejection::Collision,
+            Rejection::TooWide,
+            Rejection::Collision,
+        ] {
             r.add(why);
         }
         assert_eq!(r.dominant(), Some(Rejection::Collision));

@@ -151,6 +151,12 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
         placement_panel(pw, ph, input.decision, &input.outcome),
     ));
 
+    // One caption size for all panels: the larger one if every caption fits.
+    let caption_scale = panels
+        .iter()
+        .map(|(label, _)| fit_scale(label, pw))
+        .min()
+        .unwrap_or(1);
     for (k, (label, panel)) in panels.iter().enumerate() {
         let (col, row) = ((k % 3) as u32, (k / 3) as u32);
         let x = GAP + col * (pw + GAP);
@@ -159,7 +165,7 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
             &mut out,
             i64::from(x),
             i64::from(y) + 4,
-            fit_scale(label, pw),
+            caption_scale,
             WHITE,
             label,
         );

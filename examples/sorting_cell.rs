@@ -70,7 +70,17 @@ fn parse_args() -> Result<Args, String> {
     Ok(args)
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("sorting_cell: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args = parse_args()?;
     let wall = Instant::now();
     let mut config = match &args.config {
@@ -83,7 +93,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&args.out)?;
 
     let sim = SimCell::new(SimConfig::default(), args.seed)?;
-    let calibrations = calibrate_on(&sim, &config)?;
+    println!(
+        "strategy: {}; seed {}; {} random parts after the thesis scenarios",
+        config.positioning.strategy, args.seed, args.parts
+    );
+    // Visual servoing needs no computed kinematics; the hybrids do.
+    let calibrations = match config.positioning.strategy {
+        Strategy::VisualServo => Calibrations::default(),
+        _ => calibrate_on(&sim, &config)?,
+    };
     let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibrations.clone())?;
     let clock = sim.clone();
     cell = cell.with_clock(move || clock.time().as_secs_f64());
@@ -209,7 +227,9 @@ fn print_table(rows: &[(Scenario, vgr::cell::Decision, PartRecord)]) {
     let mut sorted = 0;
     let mut grasped = 0;
     let mut time = 0.0;
+    let mut iterations = Vec::new();
     for (i, (s, truth, r)) in rows.iter().enumerate() {
+        iterations.extend(r.positioning_iterations());
         let ok = r.decision.map(|d| d == *truth);
         if ok == Some(true) && r.outcome.is_sorted() {
             correct += 1;
@@ -263,4 +283,13 @@ fn print_table(rows: &[(Scenario, vgr::cell::Decision, PartRecord)]) {
         rows.len(),
         time / n
     );
+    if !iterations.is_empty() {
+        let mean = iterations.iter().sum::<usize>() as f64 / iterations.len() as f64;
+        iterations.sort_unstable();
+        println!(
+            "positioning: mean {mean:.2} moves, median {}, max {} (computed move included)",
+            iterations[iterations.len() / 2],
+            iterations[iterations.len() - 1]
+        );
+    }
 }

@@ -168,6 +168,12 @@ where
     }
     match result {
         Ok(run) => {
+            if let Some(e) = &run.lost_because {
+                cycle.record.events.push(Event::TargetNotMeasured {
+                    stage: Stage::Positioning,
+                    reason: e.to_string(),
+                });
+            }
             let end = match run.outcome {
                 ServoOutcome::Converged { .. } => Ok(()),
                 ServoOutcome::TargetLost { .. } => Err(Outcome::PartLost {

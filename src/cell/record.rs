@@ -207,10 +207,12 @@ pub enum Event {
         /// Attempt number, from 1.
         attempt: usize,
     },
-    /// The target was not found where it was expected and the cycle looked again.
-    Relook {
+    /// The target could not be measured (why, in the vision's words).
+    TargetNotMeasured {
         /// Where in the cycle.
         stage: Stage,
+        /// The vision error.
+        reason: String,
     },
     /// Something went wrong while making the cell safe after the cycle.
     RecoveryProblem {

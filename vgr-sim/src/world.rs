@@ -14,11 +14,13 @@ use crate::render::RenderScratch;
 
 /// Identifies a part placed in the cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PartId(pub u64);
 
 /// A planar part pose: the position of the part's centroid on the table and
 /// its rotation about world z.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PartPose {
     /// mm.
     pub x: f64,
@@ -87,6 +89,7 @@ pub(crate) struct Arm {
 #[derive(Debug)]
 pub(crate) struct CameraStream {
     pub captures: u64,
+    pub scratch: RenderScratch,
     pub noise: ChaCha8Rng,
     pub faults: ChaCha8Rng,
 }
@@ -106,7 +109,6 @@ pub(crate) struct World {
     pub eye: CameraStream,
     pub side: CameraStream,
     pub vanished: bool,
-    pub scratch: RenderScratch,
 }
 
 /// Standard normal from a seeded stream (Box–Muller; the arm draws few).
@@ -149,16 +151,17 @@ impl World {
             next_id: 1,
             eye: CameraStream {
                 captures: 0,
+                scratch: RenderScratch::default(),
                 noise: stream(seed, 2),
                 faults: stream(seed, 3),
             },
             side: CameraStream {
                 captures: 0,
+                scratch: RenderScratch::default(),
                 noise: stream(seed, 4),
                 faults: stream(seed, 5),
             },
             vanished: false,
-            scratch: RenderScratch::default(),
             cfg,
         })
     }

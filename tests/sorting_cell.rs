@@ -302,6 +302,9 @@ fn a_failed_first_grasp_is_retried_with_a_fresh_look() {
         GripResult::Holding { .. }
     ));
     assert!(record.events.contains(&Event::GraspEmpty { attempt: 1 }));
+    // Both plans are kept: the first, superseded by the fresh look, too.
+    assert_eq!(record.earlier_plans.len(), 1);
+    assert!(record.plan.is_some());
     // The retry went where the part was pushed to.
     let shift = (
         record.attempts[1].pose.center[0] - record.attempts[0].pose.center[0],

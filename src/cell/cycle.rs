@@ -175,6 +175,9 @@ where
         let Some(planned) = planned else {
             return Err(Outcome::PartLost { stage: self.stage });
         };
+        if let (Some(o), Some(p)) = (self.record.observation.take(), self.record.plan.take()) {
+            self.record.earlier_plans.push((o, p));
+        }
         self.record.observation = Some(planned.observation);
         self.record.gripper_px = Some(planned.gripper);
         self.record.plan = Some(planned.plan.clone());

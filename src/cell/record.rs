@@ -325,6 +325,9 @@ pub struct PartRecord {
     pub plan: Option<vgr_grasp::PlanReport>,
     /// The gripper opening in pixels the plan used.
     pub gripper_px: Option<vgr_grasp::Gripper>,
+    /// Observations and plans a retry superseded, oldest first (the last
+    /// ones are in `observation` and `plan`).
+    pub earlier_plans: Vec<(Observation, vgr_grasp::PlanReport)>,
     /// Every grasp attempt, in order.
     pub attempts: Vec<GraspAttempt>,
     /// Things that happened without ending the cycle, in order.
@@ -349,6 +352,7 @@ impl PartRecord {
             observation: None,
             plan: None,
             gripper_px: None,
+            earlier_plans: Vec::new(),
             attempts: Vec::new(),
             events: Vec::new(),
             safe: SafeState {

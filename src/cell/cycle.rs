@@ -84,6 +84,9 @@ where
                         reason: perception::no_grasp_reason(&planned.plan),
                     });
                 }
+                self.record.events.push(Event::NoOtherGrasp {
+                    reason: perception::no_grasp_reason(&planned.plan),
+                });
                 break;
             };
             tried.push(pose);

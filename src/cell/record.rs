@@ -163,7 +163,7 @@ impl std::fmt::Display for Outcome {
             Outcome::PositioningFailed { reason } => write!(f, "positioning failed: {reason}"),
             Outcome::NoGrasp { reason } => write!(f, "no acceptable grasp: {reason}"),
             Outcome::GraspFailed { attempts } => {
-                write!(f, "grasp failed: {attempts} attempts closed on nothing")
+                write!(f, "grasp failed: {attempts} attempt(s) closed on nothing")
             }
             Outcome::Unreachable { what, pose } => {
                 write!(f, "{what} at {pose:?} is outside the envelope; not sent")
@@ -206,6 +206,11 @@ pub enum Event {
     GraspEmpty {
         /// Attempt number, from 1.
         attempt: usize,
+    },
+    /// The retry's plan held no grasp but the ones already tried.
+    NoOtherGrasp {
+        /// The plan's statistics, in brief.
+        reason: String,
     },
     /// The target could not be measured (why, in the vision's words).
     TargetNotMeasured {

@@ -19,7 +19,8 @@ use vgr::cell::scenarios::{
     Scenario, approach_move, random_scenarios, sim_devices, thesis_scenarios,
 };
 use vgr::cell::{
-    Calibrations, CellConfig, Outcome, PartRecord, SortingCell, calibrate, quick_calibration_plan,
+    Calibrations, CellConfig, Outcome, PartRecord, SortingCell, calibrate,
+    measure_grasp_correction, quick_calibration_plan,
 };
 use vgr::positioning::Rig;
 use vgr::servo::Strategy;
@@ -102,6 +103,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         Strategy::VisualServo => Calibrations::default(),
         _ => calibrate_on(&sim, &config)?,
     };
+    if config.motion.grasp_correction_mm == [0.0, 0.0] {
+        config.motion.grasp_correction_mm = grasp_correction_on(&sim, &config)?;
+    }
     let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibrations.clone())?;
     let clock = sim.clone();
     cell = cell.with_clock(move || clock.time().as_secs_f64());
@@ -174,6 +178,48 @@ fn recovery_demo(
         dtheta: 0.3,
     });
     Ok((scenario.clone(), fresh(&scenario)?))
+}
+
+/// The hand-eye residual, measured on a good cup placed at a known spot.
+fn grasp_correction_on(
+    sim: &SimCell,
+    config: &CellConfig,
+) -> Result<[f64; 2], Box<dyn std::error::Error>> {
+    let spot = [40.0, 0.0];
+    sim.clear_parts();
+    sim.place_part(
+        LibraryPart::GoodCup.part(),
+        PartPose::new(spot[0], spot[1], 0.0),
+    )?;
+    let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
+    // Over the part as every cycle sees it: centred, at the grasp height.
+    let geometry = vgr::kinematics::ServoGeometry::from_cameras(
+        &config.eye_camera,
+        &config.side_camera,
+        -config.side_camera.position[0],
+    )?;
+    let positioner = vgr::positioning::Positioner::new(
+        Strategy::VisualServo,
+        geometry,
+        vgr::positioning::VisionEstimator {
+            eye: config.vision.target,
+            side: config.vision.side,
+        },
+    );
+    rig.move_to(config.motion.home)?;
+    positioner
+        .run(
+            &mut rig,
+            &positioner.default_desired(config.positioning.desired_w_px),
+        )?
+        .require_converged()?;
+    let correction = measure_grasp_correction(&mut rig, config, spot, 5)?;
+    sim.clear_parts();
+    println!(
+        "grasp correction measured on a cup at ({:.0}, {:.0}) mm: ({:+.2}, {:+.2}) mm in the tool frame",
+        spot[0], spot[1], correction[0], correction[1]
+    );
+    Ok(correction)
 }
 
 /// The calibration run of §4.1 and §6.2 on a good cup at the table centre.

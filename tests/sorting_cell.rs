@@ -7,10 +7,10 @@ use std::sync::OnceLock;
 use vgr::cell::scenarios::{Scenario, approach_move, sim_devices, thesis_scenarios};
 use vgr::cell::{
     Calibrations, CellConfig, Decision, Device, Event, GripResult, Outcome, PartRecord,
-    SortingCell, Stage, calibrate, quick_calibration_plan,
+    SortingCell, Stage, calibrate, measure_grasp_correction, quick_calibration_plan,
 };
 use vgr::hal::ErrorKind;
-use vgr::positioning::Rig;
+use vgr::positioning::{Positioner, Rig, VisionEstimator};
 use vgr::sim::{
     Faults, LibraryPart, Nudge, PartLocation, PartPose, SimArm, SimCamera, SimCell, SimConfig,
     SimGripper,
@@ -354,4 +354,65 @@ fn a_part_out_of_view_is_found_by_the_search_pattern() {
             .any(|e| matches!(e, Event::FoundBySearch { .. }))
     );
     assert_safe(&sim, &record);
+}
+
+/// Servoes onto a cup at `spot` and measures the grasp correction there.
+fn correction_on(config: SimConfig, spot: [f64; 2]) -> [f64; 2] {
+    let sim = SimCell::new(config, SEED).expect("sim");
+    sim.place_part(
+        LibraryPart::GoodCup.part(),
+        PartPose::new(spot[0], spot[1], 0.0),
+    )
+    .expect("cup fits");
+    let cell = CellConfig::default();
+    let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
+    let positioner = Positioner::new(
+        vgr::servo::Strategy::VisualServo,
+        vgr::kinematics::ServoGeometry::default(),
+        VisionEstimator {
+            eye: cell.vision.target,
+            side: cell.vision.side,
+        },
+    );
+    positioner
+        .run(
+            &mut rig,
+            &positioner.default_desired(cell.positioning.desired_w_px),
+        )
+        .expect("runs")
+        .require_converged()
+        .expect("converges");
+    measure_grasp_correction(&mut rig, &cell, spot, 3).expect("measurable")
+}
+
+#[test]
+fn the_grasp_correction_is_nil_on_an_ideal_cell_and_removes_the_bias_of_a_real_one() {
+    // Nominal camera, exact arm: nothing to correct.
+    let ideal = correction_on(SimConfig::ideal(), [40.0, 0.0]);
+    assert!(ideal[0].hypot(ideal[1]) < 0.6, "{ideal:?}");
+
+    // The default cell's perturbed mount and arm bias put grasps millimetres
+    // off; with the measured correction the commanded grasp centre of a cup
+    // elsewhere lands on its true centre.
+    let c = correction_on(SimConfig::default(), [40.0, 0.0]);
+    assert!(
+        c[0].hypot(c[1]) > 1.5,
+        "the default cell is perturbed: {c:?}"
+    );
+    let sim = SimCell::new(SimConfig::default(), SEED).expect("sim");
+    let truth = PartPose::new(-15.0, 30.0, 0.0);
+    Scenario::new("cup", LibraryPart::GoodCup, truth)
+        .present(&sim)
+        .expect("fits");
+    let mut config = CellConfig::default();
+    config.motion.grasp_correction_mm = c;
+    let mut cell = SortingCell::new(config, sim_devices(&sim), calibrations()).expect("valid");
+    let record = cell.sort_one();
+    let attempt = record.attempts.first().expect("grasped");
+    let (dx, dy) = (attempt.pose.pose.x - truth.x, attempt.pose.pose.y - truth.y);
+    assert!(
+        dx.hypot(dy) < 1.5,
+        "grasp centre off by ({dx:.2}, {dy:.2}) mm"
+    );
+    assert!(record.outcome.is_sorted());
 }

@@ -208,6 +208,12 @@ pub struct MotionConfig {
     pub grasp_depth_mm: f64,
     /// The lowest tool height the cell ever commands, mm. Default 3.
     pub min_tool_z_mm: f64,
+    /// A correction added to every grasp position, in the tool frame, mm:
+    /// the residual of the nominal camera model (mount offset, principal
+    /// point) that image-to-arm conversion cannot see.
+    /// [`measure_grasp_correction`](super::measure_grasp_correction) measures
+    /// it on a part at a known place. Default [0, 0].
+    pub grasp_correction_mm: [f64; 2],
 }
 
 impl Default for MotionConfig {
@@ -217,6 +223,7 @@ impl Default for MotionConfig {
             carry_z_mm: 200.0,
             grasp_depth_mm: 15.0,
             min_tool_z_mm: 3.0,
+            grasp_correction_mm: [0.0, 0.0],
         }
     }
 }
@@ -441,6 +448,17 @@ impl CellConfig {
         }
         positive("motion.grasp_depth_mm", m.grasp_depth_mm)?;
         positive("motion.min_tool_z_mm", m.min_tool_z_mm)?;
+        for v in m.grasp_correction_mm {
+            if !(v.is_finite() && v.abs() <= 50.0) {
+                return Err(CellError::config(
+                    "motion.grasp_correction_mm",
+                    format!(
+                        "must be finite and within ±50 mm, got {:?}",
+                        m.grasp_correction_mm
+                    ),
+                ));
+            }
+        }
         for (name, z) in [
             ("motion.carry_z_mm", m.carry_z_mm),
             ("bins.accept.release_z_mm", self.bins.accept.release_z_mm),

@@ -207,7 +207,7 @@ where
             .iter()
             .filter(|g| g.force_closure || !closure)
         {
-            let pose = grasp_pose(
+            let mut pose = grasp_pose(
                 &c.eye_camera,
                 &obs.pose,
                 [grasp.p1, grasp.p2],
@@ -220,6 +220,12 @@ where
                 stage: self.stage,
                 message: e.to_string(),
             })?;
+            // The hand-eye residual, measured in the tool frame at the
+            // observation heading.
+            let [cx, cy] = c.motion.grasp_correction_mm;
+            let (sin, cos) = obs.pose.theta.sin_cos();
+            pose.pose.x += cos * cx - sin * cy;
+            pose.pose.y += sin * cx + cos * cy;
             let same = tried.iter().any(|t| {
                 let d = ((t.center[0] - pose.center[0]).powi(2)
                     + (t.center[1] - pose.center[1]).powi(2))

@@ -33,7 +33,7 @@ pub mod scenarios;
 mod search;
 mod sequence;
 
-pub use calibrate::{calibrate, quick_calibration_plan};
+pub use calibrate::{calibrate, measure_grasp_correction, quick_calibration_plan};
 pub use classify::{Decision, classify};
 pub use config::{
     BinConfig, BinsConfig, CellConfig, ClassifierConfig, Envelope, GraspingConfig, GripperConfig,

@@ -17,6 +17,21 @@
 //!    (right) or the reject bin (left);
 //! 6. records everything in a [`PartRecord`], and — however the cycle ended —
 //!    leaves the gripper open and the arm at home inside the envelope.
+//!
+//! Before sorting with a hybrid strategy, [`calibrate`] records and fits the
+//! linear and neural calibrations on the cell's own devices, and
+//! [`measure_grasp_correction`] measures the nominal camera model's residual
+//! on a part at a known place ([`MotionConfig::grasp_correction_mm`]).
+//! [`CellConfig`] holds every parameter (`examples/cell.toml` is the complete
+//! commented default). With the `sim` feature, [`scenarios`] has the thesis'
+//! five sorting scenarios and seeded random batches on vgr-sim.
+//!
+//! Frames: those of vgr-kinematics. The image grasp becomes an arm pose by
+//! back-projecting its contacts through the eye camera model onto the plane
+//! of the part's top face (its height from the side camera's `w`), which
+//! applies the camera-to-gripper offset and the camera's heading; the tool
+//! turns so the jaws (closing along [`GripperConfig::jaw_axis_rad`]) lie on
+//! the grasp axis, choosing the half turn nearest the current heading.
 
 mod calibrate;
 mod classify;

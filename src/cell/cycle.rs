@@ -78,7 +78,19 @@ where
                 planned = self.observe_and_plan(observe_pose, true)?;
                 self.stage = Stage::Grasping;
             }
-            let Some((grasp, pose)) = self.choose_grasp(&planned, &tried)? else {
+            let mut choice = self.choose_grasp(&planned, &tried)?;
+            if choice.is_none()
+                && attempt == 1
+                && self.config().grasping.retry_all_levels
+                && planned.plan.final_level() < self.config().planner.max_level
+            {
+                // The early stop left nothing executable (e.g. no ranked grasp
+                // in force closure): plan again through every level.
+                self.record.events.push(Event::ReplannedAllLevels);
+                planned = self.observe_and_plan(observe_pose, true)?;
+                choice = self.choose_grasp(&planned, &tried)?;
+            }
+            let Some((grasp, pose)) = choice else {
                 if attempt == 1 {
                     return Err(Outcome::NoGrasp {
                         reason: perception::no_grasp_reason(&planned.plan),

@@ -207,6 +207,9 @@ pub enum Event {
         /// Attempt number, from 1.
         attempt: usize,
     },
+    /// The first plan stopped early with no executable grasp, so the cell
+    /// planned again through every quadtree level.
+    ReplannedAllLevels,
     /// The retry's plan held no grasp but the ones already tried.
     NoOtherGrasp {
         /// The plan's statistics, in brief.

@@ -88,14 +88,12 @@ impl Dataset {
 
     /// The input of sample `i`, if it exists.
     pub fn input(&self, i: usize) -> Option<&[f64]> {
-        let n = self.inputs_per_sample;
-        self.inputs.get(i * n..(i + 1) * n)
+        row(&self.inputs, self.inputs_per_sample, i)
     }
 
     /// The target of sample `i`, if it exists.
     pub fn target(&self, i: usize) -> Option<&[f64]> {
-        let n = self.outputs_per_sample;
-        self.targets.get(i * n..(i + 1) * n)
+        row(&self.targets, self.outputs_per_sample, i)
     }
 
     /// Every input, row-major.
@@ -132,4 +130,11 @@ impl Dataset {
         ensure_all_finite("inputs", &self.inputs)?;
         ensure_all_finite("targets", &self.targets)
     }
+}
+
+/// Row `i` of a flat `width`-wide table; `None` past the end (checked
+/// arithmetic: a huge `i` must not overflow into a panic).
+fn row(flat: &[f64], width: usize, i: usize) -> Option<&[f64]> {
+    let start = i.checked_mul(width)?;
+    flat.get(start..start.checked_add(width)?)
 }

@@ -146,14 +146,48 @@ impl Normalization {
 /// assert_eq!(y.len(), 3);
 /// # Ok::<(), vgr_nn::NnError>(())
 /// ```
+///
+/// A deserialised model is checked with [`Mlp::validate`] while it loads: a
+/// saved file with inconsistent sizes, parameters or normalisation fails to
+/// load instead of panicking later in [`Mlp::forward`] or [`Mlp::train`].
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "Unchecked")
+)]
 pub struct Mlp {
     sizes: Vec<usize>,
     /// Per layer: weights `[output][input]` row-major, then the biases.
     params: Vec<f64>,
     input_norm: Normalization,
     output_norm: Normalization,
+}
+
+/// An [`Mlp`] as read from a file, before [`Mlp::validate`].
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct Unchecked {
+    sizes: Vec<usize>,
+    params: Vec<f64>,
+    input_norm: Normalization,
+    output_norm: Normalization,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<Unchecked> for Mlp {
+    type Error = NnError;
+
+    fn try_from(raw: Unchecked) -> Result<Self, NnError> {
+        let net = Mlp {
+            sizes: raw.sizes,
+            params: raw.params,
+            input_norm: raw.input_norm,
+            output_norm: raw.output_norm,
+        };
+        net.validate()?;
+        Ok(net)
+    }
 }
 
 /// Reusable buffers for [`Mlp::forward_into`] (and training): one per

@@ -150,10 +150,16 @@ impl PinholeCamera {
         if p.z <= 1e-9 {
             return Err(KinematicsError::BehindCamera { depth: p.z });
         }
-        Ok((
+        let (u, v) = (
             self.cx + self.focal_px * p.x / p.z,
             self.cy + self.focal_px * p.y / p.z,
-        ))
+        );
+        // Finite inputs can still overflow (a point 1e308 mm away, a
+        // degenerate camera): say so rather than hand out NaN pixels.
+        for (name, value) in [("u", u), ("v", v)] {
+            ensure_finite(name, value)?;
+        }
+        Ok((u, v))
     }
 
     /// The world point on the horizontal plane `z = plane_z` seen at pixel

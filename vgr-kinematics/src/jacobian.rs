@@ -230,7 +230,7 @@ fn terms(s: &ImageState, g: &ServoGeometry) -> Result<Terms, KinematicsError> {
 /// world-frame tool motion, at image state `s` (see the module docs for the
 /// derivation and conventions).
 ///
-/// Errors: non-finite state or geometry, a depth estimate at or behind the
+/// Errors: non-finite state or geometry (or an entry that overflows), a depth estimate at or behind the
 /// camera, or `|det J|` below [`MIN_DETERMINANT`] (`Singular`).
 ///
 /// ```
@@ -247,7 +247,7 @@ pub fn interaction_matrix(
 ) -> Result<Matrix4<f64>, KinematicsError> {
     let t = terms(s, g)?;
     let f = t.scale;
-    Ok(Matrix4::new(
+    finite(Matrix4::new(
         -f * t.c,
         -f * t.s,
         t.bz[0],
@@ -298,7 +298,7 @@ pub fn inverse_jacobian(
     let z_col = mul(t.bz);
     let t_col = mul(t.bt);
     let inv_k = 1.0 / t.k;
-    Ok(Matrix4::new(
+    finite(Matrix4::new(
         a[0][0],
         a[0][1],
         -z_col[0] * inv_k,
@@ -316,6 +316,18 @@ pub fn inverse_jacobian(
         0.0,
         -1.0,
     ))
+}
+
+/// Finite inputs can still overflow (a state or principal point near
+/// `f64::MAX`): an error rather than a matrix of infinities and NaN.
+fn finite(m: Matrix4<f64>) -> Result<Matrix4<f64>, KinematicsError> {
+    match m.iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(KinematicsError::NotFinite {
+            name: "matrix entry",
+            value,
+        }),
+        None => Ok(m),
+    }
 }
 
 #[cfg(test)]

@@ -129,12 +129,15 @@ impl TwoBoxWorkspace {
                             0.0
                         }
                 });
-                poses.push(WorldPose::new(
-                    base.x + p[0],
-                    base.y + p[1],
-                    base.z + p[2],
-                    base.theta,
-                ));
+                let pose = WorldPose::new(base.x + p[0], base.y + p[1], base.z + p[2], base.theta);
+                // Finite boxes near f64::MAX can still overflow the sum.
+                if !pose.is_finite() {
+                    return Err(KinematicsError::NotFinite {
+                        name: "plan pose",
+                        value: pose.x + pose.y + pose.z,
+                    });
+                }
+                poses.push(pose);
             }
         }
         Ok(poses)

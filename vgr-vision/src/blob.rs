@@ -17,14 +17,16 @@ pub struct BoundingBox {
 }
 
 impl BoundingBox {
-    /// Width in pixels (`right − left + 1`).
+    /// Width in pixels (`right − left + 1`); 0 for a hand-built box with
+    /// `right < left`, saturating at `u32::MAX`.
     pub fn width(&self) -> u32 {
-        self.right - self.left + 1
+        span(self.left, self.right)
     }
 
-    /// Height in pixels (`bottom − top + 1`).
+    /// Height in pixels (`bottom − top + 1`); 0 for a hand-built box with
+    /// `bottom < top`, saturating at `u32::MAX`.
     pub fn height(&self) -> u32 {
-        self.bottom - self.top + 1
+        span(self.top, self.bottom)
     }
 
     /// True if `(x, y)` lies inside the box.
@@ -34,6 +36,12 @@ impl BoundingBox {
             && y >= f64::from(self.top)
             && y <= f64::from(self.bottom)
     }
+}
+
+/// Pixels in the inclusive range `lo..=hi` (the fields are public, so a box
+/// may come in inverted).
+fn span(lo: u32, hi: u32) -> u32 {
+    hi.checked_sub(lo).map_or(0, |d| d.saturating_add(1))
 }
 
 /// Central second moments of a blob, in px² (sums over its pixels, not

@@ -99,19 +99,41 @@ pub fn polygon_angle_from_moments(
             reason: format!("no blob has label {label}"),
         })?;
     let (cx, cy) = blob.centroid;
+    let (w, h) = labelling.labels.dimensions();
+    if w == 0 || h == 0 {
+        return Err(VisionError::NoOrientation { sides });
+    }
+    // The blob's box clipped to the label image: the fields are public, so
+    // box and image need not agree.
     let bb = blob.bbox;
+    let (right, bottom) = (bb.right.min(w - 1), bb.bottom.min(h - 1));
+    // Radii relative to the farthest box corner (≥ every pixel's radius), so
+    // rⁿ stays in [0, 1] for any n instead of overflowing to ∞ (NaN angles at
+    // large n); the common factor cancels in arg Cₙ and in |Cₙ| / Σ rⁿ.
+    let corner = |x: u32, y: u32| (f64::from(x) - cx).hypot(f64::from(y) - cy);
+    let r_max = [
+        corner(bb.left, bb.top),
+        corner(right, bb.top),
+        corner(bb.left, bottom),
+        corner(right, bottom),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    if !(r_max > 0.0 && r_max.is_finite()) {
+        return Err(VisionError::NoOrientation { sides });
+    }
     let (mut re, mut im, mut norm) = (0f64, 0f64, 0f64);
-    let width = labelling.labels.width() as usize;
+    let width = w as usize;
     let raw = labelling.labels.as_raw();
-    for y in bb.top..=bb.bottom {
+    for y in bb.top..=bottom {
         let row = &raw[y as usize * width..][..width];
-        for x in bb.left..=bb.right {
+        for x in bb.left..=right {
             if row[x as usize] != label {
                 continue;
             }
             let (dx, dy) = (f64::from(x) - cx, f64::from(y) - cy);
             let r2 = dx * dx + dy * dy;
-            let (r, phi) = (r2.sqrt(), dy.atan2(dx));
+            let (r, phi) = (r2.sqrt() / r_max, dy.atan2(dx));
             let rn = r.powf(n);
             re += rn * (n * phi).cos();
             im += rn * (n * phi).sin();

@@ -119,31 +119,33 @@ impl Rejections {
     /// Counts one rejection.
     pub fn add(&mut self, why: Rejection) {
         match why {
-            Rejection::Curvature => self.curvature += 1,
-            Rejection::NoOpposite => self.no_opposite += 1,
-            Rejection::TooWide => self.too_wide += 1,
-            Rejection::TooNarrow => self.too_narrow += 1,
-            Rejection::Collision => self.collision += 1,
+            Rejection::Curvature => self.curvature = self.curvature.saturating_add(1),
+            Rejection::NoOpposite => self.no_opposite = self.no_opposite.saturating_add(1),
+            Rejection::TooWide => self.too_wide = self.too_wide.saturating_add(1),
+            Rejection::TooNarrow => self.too_narrow = self.too_narrow.saturating_add(1),
+            Rejection::Collision => self.collision = self.collision.saturating_add(1),
         }
     }
 
     /// Adds another set of counts.
     pub fn merge(&mut self, other: &Rejections) {
-        self.curvature += other.curvature;
-        self.no_opposite += other.no_opposite;
-        self.too_wide += other.too_wide;
-        self.too_narrow += other.too_narrow;
-        self.collision += other.collision;
+        self.curvature = self.curvature.saturating_add(other.curvature);
+        self.no_opposite = self.no_opposite.saturating_add(other.no_opposite);
+        self.too_wide = self.too_wide.saturating_add(other.too_wide);
+        self.too_narrow = self.too_narrow.saturating_add(other.too_narrow);
+        self.collision = self.collision.saturating_add(other.collision);
     }
 
     /// Width rejections, either way.
     pub fn width(&self) -> usize {
-        self.too_wide + self.too_narrow
+        self.too_wide.saturating_add(self.too_narrow)
     }
 
     /// All rejections.
     pub fn total(&self) -> usize {
-        self.curvature + self.no_opposite + self.width() + self.collision
+        [self.no_opposite, self.width(), self.collision]
+            .into_iter()
+            .fold(self.curvature, usize::saturating_add)
     }
 
     /// The most frequent reason (ties go to the earlier reason in
@@ -246,7 +248,9 @@ impl PlanReport {
 
     /// Candidates sampled over all levels.
     pub fn candidates(&self) -> usize {
-        self.levels.iter().map(|l| l.candidates).sum()
+        self.levels
+            .iter()
+            .fold(0, |n, l| n.saturating_add(l.candidates))
     }
 
     /// The deepest level evaluated.
@@ -268,7 +272,11 @@ mod tests {
     fn dominant_reason_is_the_most_frequent_with_ties_to_the_earlier() {
         let mut r = Rejections::default();
         assert_eq!(r.dominant(), None);
-        for why in [Rejection::Collision, Rejection::TooWide, Rejection::Collision] {
+        for why in [
+            Rejection::Collision,
+            Rejection::TooWide,
+            Rejection::Collision,
+        ] {
             r.add(why);
         }
         assert_eq!(r.dominant(), Some(Rejection::Collision));

@@ -15,8 +15,10 @@
 //! - [`Grasp::p1`] is the sampled contact, [`Grasp::p2`] the one found
 //!   opposite it; [`Grasp::width`] is the distance between the two contact
 //!   pixel centres; [`Grasp::angle`] is the direction p1→p2,
-//!   `atan2(v2 − v1, u2 − u1)`, folded modulo π into `[−π/2, π/2)`; the tool
-//!   goes to [`Grasp::center`].
+//!   `atan2(v2 − v1, u2 − u1)`, folded modulo π into `[−π/2, π/2)` (from +u
+//!   toward +v like `vgr_vision::Blob::orientation`; the kinematics' image
+//!   angle is its negative, `vgr_kinematics::ImageState::theta_from_pixel_angle`);
+//!   the tool goes to [`Grasp::center`].
 //! - The gripper opens fully (`max_opening`) before it descends; each finger
 //!   is a `finger_width × finger_depth` rectangle aligned with the grasp axis.
 //!   A grasp collides when more than `collision_tolerance` part pixels lie

@@ -21,8 +21,9 @@
 //!   counter-clockwise as the image is displayed (`atan2(−Δv, Δu)`): it
 //!   equals the target's world angle minus the camera heading, so it turns
 //!   by `−dθ` when the tool turns by `dθ`. (A moment angle computed as
-//!   `½·atan2(2μ11, μ20 − μ02)` in `v`-down pixel coordinates is its
-//!   negative.)
+//!   `½·atan2(2μ11, μ20 − μ02)` in `v`-down pixel coordinates, such as
+//!   `vgr_vision::Blob::orientation`, is its negative: convert with
+//!   [`ImageState::theta_from_pixel_angle`].)
 //! * **Side camera**: fixed, looking along world `+x`; its image rows grow
 //!   towards world `−z`.
 //!

@@ -90,6 +90,34 @@ vector4_conversions!(WorldPose, x, y, z, theta);
 vector4_conversions!(WorldOffset, dx, dy, dz, dtheta);
 vector4_conversions!(ImageState, u, v, w, theta);
 
+impl ImageState {
+    /// The image angle `theta` of this crate (counter-clockwise as the image
+    /// is displayed, `atan2(−Δv, Δu)`) from an angle measured in pixel
+    /// coordinates from `+u` toward `+v` (clockwise on screen,
+    /// `atan2(Δv, Δu)`), which is how `vgr_vision::Blob::orientation`,
+    /// `vgr_vision::polygon_angle` and `vgr_grasp::Grasp::angle` are measured:
+    /// `theta = −angle`. A blob orientation in `(−π/2, π/2]` becomes a
+    /// `theta` in `[−π/2, π/2)`.
+    ///
+    /// ```
+    /// use vgr_kinematics::ImageState;
+    /// // A bar whose right end is lower on screen (+v) than its left end:
+    /// // vision reads +0.3 rad, the displayed (counter-clockwise) angle is −0.3.
+    /// let theta = ImageState::theta_from_pixel_angle(0.3);
+    /// assert_eq!(theta, -0.3);
+    /// assert_eq!(ImageState::pixel_angle_from_theta(theta), 0.3);
+    /// ```
+    pub fn theta_from_pixel_angle(angle: f64) -> f64 {
+        -angle
+    }
+
+    /// The inverse of [`ImageState::theta_from_pixel_angle`]: a pixel-space
+    /// angle (from `+u` toward `+v`) from this crate's `theta`.
+    pub fn pixel_angle_from_theta(theta: f64) -> f64 {
+        -theta
+    }
+}
+
 impl WorldPose {
     /// This pose moved by `offset`.
     pub fn offset_by(&self, offset: &WorldOffset) -> WorldPose {

@@ -120,3 +120,32 @@ proptest! {
         let _ = ServoGeometry::from_cameras(&camera, &side, q[1]);
     }
 }
+
+/// The angle helpers agree with the projection: a marked direction at world
+/// angle α, measured in pixels the way vision measures (from +u toward +v),
+/// converts to the `theta` that `point_image_state` reports.
+#[test]
+fn pixel_angles_convert_to_the_image_state_theta() {
+    use vgr_kinematics::point_image_state;
+    let (camera, side) = (PinholeCamera::default(), SideCamera::default());
+    let target = nalgebra::Point3::new(0.0, 0.0, 20.0);
+    for heading in [0.0, 0.4, -1.1] {
+        let tool = WorldPose::new(-40.0, 0.0, 100.0, heading);
+        for i in -7..=7 {
+            let alpha = f64::from(i) * 0.2;
+            let s = point_image_state(&camera, &side, &target, alpha, &tool).expect("in view");
+            let (u, v) = camera.project(&tool, &target).expect("in view");
+            let tip = target + nalgebra::Vector3::new(alpha.cos(), alpha.sin(), 0.0);
+            let (mu, mv) = camera.project(&tool, &tip).expect("in view");
+            let pixel_angle = (mv - v).atan2(mu - u);
+            let theta = ImageState::theta_from_pixel_angle(pixel_angle);
+            let diff = (theta - s.theta).rem_euclid(std::f64::consts::TAU);
+            assert!(
+                diff.min(std::f64::consts::TAU - diff) < 1e-9,
+                "α {alpha}: {theta} vs {}",
+                s.theta
+            );
+            assert_eq!(ImageState::pixel_angle_from_theta(theta), pixel_angle);
+        }
+    }
+}

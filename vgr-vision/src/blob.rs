@@ -91,6 +91,9 @@ pub struct Blob {
     pub moments: CentralMoments,
     /// Inertial angle of the major axis (item 6), `½·atan2(2μ11, μ20 − μ02)`,
     /// in `(−π/2, π/2]`, measured from +x toward +y (clockwise on screen).
+    /// `vgr_kinematics::ImageState::theta` measures the other way
+    /// (counter-clockwise as displayed), so it is `−orientation`:
+    /// `ImageState::theta_from_pixel_angle(blob.orientation)`.
     /// Undefined (0) for shapes with more than two-fold symmetry: see
     /// [`polygon_angle`](crate::polygon_angle).
     pub orientation: f64,

@@ -5,7 +5,9 @@
 //!
 //! Pixel coordinates everywhere: x (column) grows to the right, y (row)
 //! downward, pixel centres at integer coordinates; angles are measured from
-//! +x toward +y.
+//! +x toward +y (clockwise as displayed). `vgr_kinematics::ImageState::theta`
+//! is measured counter-clockwise as displayed, the negative of these angles
+//! (`ImageState::theta_from_pixel_angle`).
 //!
 //! Pure: no files, clocks, threads or printing.
 //!

@@ -1,14 +1,21 @@
 //! Plan a grasp on a picture of one part.
 //!
 //! ```text
-//! cargo run --release --example grasp -- IMAGE.png [--dark-on-light] \
-//!     [--opening MIN MAX] [--out overlay.png] [--json]
+//! cargo run --release --example grasp -- IMAGE.png [--dark-on-light | --bright-on-dark] \
+//!     [--allow-border] [--opening MIN MAX] [--out overlay.png] [--json]
 //! ```
 //!
-//! Finds the target (Otsu threshold, largest blob), builds its boundary image,
-//! plans, and prints the grasp: contacts, angle, width, cost, level, force
-//! closure and planning time. Without `--opening` the gripper is scaled to the
-//! part (opening 60 % of its larger side, fingers 6 %). `--out` writes an
+//! Finds the target (Otsu threshold, the largest blob of at least 100 px
+//! that does not touch the image border — in a photo the table or the lit
+//! background around the parts is one huge blob touching the edges — or, if
+//! every blob touches it, the largest one; `--allow-border` always takes the
+//! largest. Without a polarity flag the polarity is the one that makes most of
+//! the image border background, or the other if only that one shows a part
+//! away from the border), builds its boundary
+//! image, plans, and prints the grasp: contacts, angle, width, cost, level,
+//! force closure and planning time. Without `--opening` the gripper is scaled
+//! to the part (opening 1.3 × the minor axis of its equivalent ellipse,
+//! fingers 6 % of its larger side). `--out` writes an
 //! overlay: every sampled candidate (grey: rejected for curvature, orange:
 //! width, red: collision or no opposite point, green: evaluated), the chosen
 //! grasp in blue and the open fingers' footprints. `--json` prints the whole
@@ -20,11 +27,16 @@ use std::time::Instant;
 use image::{GrayImage, Rgb, RgbImage};
 use imageproc::drawing::{draw_filled_circle_mut, draw_line_segment_mut};
 use vgr_grasp::{Grasp, Gripper, PlanReport, PlannerConfig, Rejection, plan_grasp};
-use vgr_vision::{BlobFilter, Polarity, ShellParams, TargetConfig, boundary_image, find_target};
+use vgr_vision::{
+    Blob, BlobFilter, Polarity, ShellParams, Target, TargetConfig, ThresholdLevel, boundary_image,
+    find_target, label_blobs,
+};
 
 struct Args {
     image: String,
-    dark_on_light: bool,
+    /// `None`: chosen from the image border.
+    polarity: Option<Polarity>,
+    allow_border: bool,
     opening: Option<(f64, f64)>,
     out: Option<String>,
     json: bool,
@@ -34,15 +46,18 @@ fn parse() -> Result<Args, String> {
     let mut it = std::env::args().skip(1);
     let mut args = Args {
         image: String::new(),
-        dark_on_light: false,
+        polarity: None,
+        allow_border: false,
         opening: None,
         out: None,
         json: false,
     };
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--dark-on-light" => args.dark_on_light = true,
+            "--dark-on-light" => args.polarity = Some(Polarity::DarkOnBright),
+            "--bright-on-dark" => args.polarity = Some(Polarity::BrightOnDark),
             "--json" => args.json = true,
+            "--allow-border" => args.allow_border = true,
             "--out" => args.out = Some(it.next().ok_or("--out needs a path")?),
             "--opening" => {
                 let mut num = || -> Result<f64, String> {
@@ -58,11 +73,9 @@ fn parse() -> Result<Args, String> {
         }
     }
     if args.image.is_empty() {
-        return Err(
-            "usage: grasp IMAGE.png [--dark-on-light] [--opening MIN MAX] \
-                    [--out overlay.png] [--json]"
-                .into(),
-        );
+        return Err("usage: grasp IMAGE.png [--dark-on-light] [--allow-border] \
+                    [--opening MIN MAX] [--out overlay.png] [--json]"
+            .into());
     }
     Ok(args)
 }
@@ -72,35 +85,25 @@ fn run() -> Result<(), String> {
     let gray = image::open(&args.image)
         .map_err(|e| format!("{}: {e}", args.image))?
         .to_luma8();
-    let polarity = if args.dark_on_light {
-        Polarity::DarkOnBright
-    } else {
-        Polarity::BrightOnDark
+    let target = match args.polarity {
+        Some(p) => pick_target(&gray, p, args.allow_border)?,
+        None => auto_target(&gray, args.allow_border)?,
     };
-    let target = find_target(
-        &gray,
-        &TargetConfig {
-            polarity,
-            // Any size: the thesis' 20 000 px cap is for its camera.
-            filter: BlobFilter {
-                max_area: u64::MAX,
-                ..BlobFilter::default()
-            },
-            ..TargetConfig::default()
-        },
-    )
-    .map_err(|e| format!("no target: {e}"))?;
     if target.blob.touches_border {
         eprintln!("warning: the target touches the image border: it may be clipped");
     }
     let mask = target.mask(&gray).map_err(|e| e.to_string())?;
     let shell = boundary_image(&mask, &ShellParams::default()).map_err(|e| e.to_string())?;
     let b = target.blob.bbox;
-    let big = f64::from((b.right - b.left + 1).max(b.bottom - b.top + 1));
+    let big = f64::from(b.width().max(b.height()));
     let finger = (0.06 * big).max(4.0);
+    // The part's narrowest way across is about its equivalent ellipse's minor
+    // axis 2b (a disc: its diameter; a bar of thickness t: 1.15 t), so a jaw
+    // 30 % wider fits any part across its narrow side whatever its shape.
+    let narrow = 2.0 * target.blob.axes().1;
     let gripper = match args.opening {
         Some((min, max)) => Gripper::new(min, max, finger, finger),
-        None => Gripper::new(3.0, 0.6 * big, finger, finger),
+        None => Gripper::new(3.0, (1.3 * narrow).clamp(8.0, big * 1.5), finger, finger),
     };
     let config = PlannerConfig::default();
     let start = Instant::now();
@@ -147,6 +150,104 @@ fn run() -> Result<(), String> {
         report.ranked.len().saturating_sub(1)
     );
     Ok(())
+}
+
+/// Without a polarity flag: the polarity that makes most of the image border
+/// background; if no part shows that way away from the border (dark parts on
+/// a light box that sits on a dark table), the other one; if neither shows
+/// one, the border polarity's largest blob, which may be clipped.
+fn auto_target(gray: &GrayImage, allow_border: bool) -> Result<Target, String> {
+    let first = background_polarity(gray);
+    let other = match first {
+        Polarity::BrightOnDark => Polarity::DarkOnBright,
+        Polarity::DarkOnBright => Polarity::BrightOnDark,
+    };
+    if allow_border {
+        return pick_target(gray, first, true);
+    }
+    for p in [first, other] {
+        if let Some(t) = inner_target(gray, p)? {
+            eprintln!("note: {}", polarity_name(p));
+            return Ok(t);
+        }
+    }
+    eprintln!("note: {}", polarity_name(first));
+    pick_target(gray, first, true)
+}
+
+fn polarity_name(p: Polarity) -> &'static str {
+    match p {
+        Polarity::BrightOnDark => "bright parts on a dark table (--bright-on-dark)",
+        Polarity::DarkOnBright => "dark parts on a bright table (--dark-on-light)",
+    }
+}
+
+/// The polarity under which most of the image border is background (Otsu
+/// level): a photo's frame edge is mostly table.
+fn background_polarity(gray: &GrayImage) -> Polarity {
+    let level = ThresholdLevel::Otsu.level_for(gray);
+    let (w, h) = gray.dimensions();
+    let border = (0..w)
+        .flat_map(|x| [(x, 0), (x, h.saturating_sub(1))])
+        .chain((0..h).flat_map(|y| [(0, y), (w.saturating_sub(1), y)]));
+    let (mut bright, mut total) = (0usize, 0usize);
+    for (x, y) in border {
+        total += 1;
+        bright += usize::from(gray.get_pixel(x, y)[0] > level);
+    }
+    if 2 * bright > total {
+        Polarity::DarkOnBright
+    } else {
+        Polarity::BrightOnDark
+    }
+}
+
+/// The largest blob passing the default shape filter (any size: the thesis'
+/// 20 000 px cap is for its camera) that does not touch the image border, or
+/// unless `allow_border` is false, if there is none, the largest one that
+/// does. (`find_target` with `reject_border` would instead fail whenever the
+/// largest blob is the table.)
+fn pick_target(gray: &GrayImage, polarity: Polarity, allow_border: bool) -> Result<Target, String> {
+    if !allow_border && let Some(t) = inner_target(gray, polarity)? {
+        return Ok(t);
+    }
+    find_target(gray, &any_size(polarity)).map_err(|e| format!("no target: {e}"))
+}
+
+fn any_size(polarity: Polarity) -> TargetConfig {
+    TargetConfig {
+        polarity,
+        filter: BlobFilter {
+            max_area: u64::MAX,
+            ..BlobFilter::default()
+        },
+        ..TargetConfig::default()
+    }
+}
+
+/// The largest blob passing the filter that does not touch the border.
+fn inner_target(gray: &GrayImage, polarity: Polarity) -> Result<Option<Target>, String> {
+    let config = any_size(polarity);
+    config.validate().map_err(|e| e.to_string())?;
+    let level = config.level.level_for(gray);
+    let labelling = label_blobs(&polarity.binarize(gray, level));
+    let inner: Vec<&Blob> = config
+        .filter
+        .apply(&labelling.blobs)
+        .into_iter()
+        .filter(|b| !b.touches_border)
+        .collect();
+    let largest = inner
+        .iter()
+        .copied()
+        .reduce(|best, b| if b.area > best.area { b } else { best });
+    Ok(largest.map(|blob| Target {
+        blob: blob.clone(),
+        level,
+        polarity,
+        candidates: inner.len(),
+        blobs: labelling.blobs.len(),
+    }))
 }
 
 fn print_grasp(g: &Grasp) {

@@ -3,8 +3,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::KinematicsError;
-use crate::types::{ImageState, WorldPose};
+use crate::error::{KinematicsError, ensure_finite};
+use crate::types::{ImageState, WorldOffset, WorldPose};
 
 /// One calibration measurement: the arm at `pose` saw the (fixed) target at
 /// `state`.
@@ -52,6 +52,26 @@ pub(crate) fn check_samples(
         )));
     }
     Ok(())
+}
+
+/// The offset both calibrations return (translation invariance, see
+/// [`CalibrationSample`]): from the tool position that sees the target at
+/// `s` to `reference`, the one that sees it at the desired state; the image
+/// angle turns against the tool one to one (§4.1).
+pub(crate) fn offset_to_desired(
+    s: &ImageState,
+    desired: &ImageState,
+    reference: [f64; 3],
+    position_seeing: impl FnOnce(&ImageState) -> Result<[f64; 3], KinematicsError>,
+) -> Result<WorldOffset, KinematicsError> {
+    ensure_finite("theta", s.theta)?;
+    let p = position_seeing(s)?;
+    Ok(WorldOffset::new(
+        reference[0] - p[0],
+        reference[1] - p[1],
+        reference[2] - p[2],
+        wrap_angle(s.theta - desired.theta),
+    ))
 }
 
 /// Wraps an angle to `(−π, π]`.

@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::ComputedKinematics;
-use crate::calibration::{CalibrationSample, check_samples, least_squares, wrap_angle};
+use crate::calibration::{CalibrationSample, check_samples, least_squares, offset_to_desired};
 use crate::error::{KinematicsError, ensure_finite};
 use crate::types::{ImageState, WorldOffset};
 
@@ -236,14 +236,8 @@ impl LinearCalibration {
 
 impl ComputedKinematics for LinearCalibration {
     fn target_offset(&self, s: &ImageState) -> Result<WorldOffset, KinematicsError> {
-        ensure_finite("theta", s.theta)?;
-        let p = self.position_seeing(s)?;
-        Ok(WorldOffset::new(
-            self.reference[0] - p[0],
-            self.reference[1] - p[1],
-            self.reference[2] - p[2],
-            // The image angle turns against the tool one to one (§4.1).
-            wrap_angle(s.theta - self.desired.theta),
-        ))
+        offset_to_desired(s, &self.desired, self.reference, |s| {
+            self.position_seeing(s)
+        })
     }
 }

@@ -5,7 +5,7 @@
 use vgr_nn::{Dataset, Mlp, TrainConfig, TrainReport};
 
 use crate::ComputedKinematics;
-use crate::calibration::{CalibrationSample, check_samples, wrap_angle};
+use crate::calibration::{CalibrationSample, check_samples, offset_to_desired};
 use crate::error::{KinematicsError, ensure_finite};
 use crate::types::{ImageState, WorldOffset};
 
@@ -204,13 +204,8 @@ fn range(
 
 impl ComputedKinematics for NeuralCalibration {
     fn target_offset(&self, s: &ImageState) -> Result<WorldOffset, KinematicsError> {
-        ensure_finite("theta", s.theta)?;
-        let p = self.position_seeing(s)?;
-        Ok(WorldOffset::new(
-            self.reference[0] - p[0],
-            self.reference[1] - p[1],
-            self.reference[2] - p[2],
-            wrap_angle(s.theta - self.desired.theta),
-        ))
+        offset_to_desired(s, &self.desired, self.reference, |s| {
+            self.position_seeing(s)
+        })
     }
 }

@@ -8,14 +8,17 @@
 //! off, over all classes) is printed from a plain timing loop.
 
 use std::hint::black_box;
-use std::time::Instant;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use vgr_grasp::{Gripper, PlannerConfig, plan_exhaustive, plan_grasp};
 use vgr_vision::{BoundaryImage, ShellParams, boundary_image};
 
+#[path = "support/median.rs"]
+mod median;
 #[path = "../vgr-grasp/tests/common/shapes.rs"]
 mod shapes;
+
+use median::median_us;
 
 struct Case {
     name: &'static str,
@@ -44,18 +47,6 @@ fn forced(level: u8) -> PlannerConfig {
     }
 }
 
-fn median_us(mut f: impl FnMut(), runs: usize) -> f64 {
-    let mut t: Vec<f64> = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[runs / 2]
-}
-
 fn print_table(cases: &[Case]) {
     println!("\nTable 6 reproduction (640×480, early stop off, median of 101 runs per class)");
     println!("level | points at level (max) | median time per class, µs");
@@ -73,12 +64,9 @@ fn print_table(cases: &[Case]) {
         for c in cases {
             let report = plan_grasp(&c.image, c.centroid, &c.gripper, &config).expect("valid");
             points.push(report.levels.last().map_or(0, |l| l.candidates));
-            let us = median_us(
-                || {
-                    black_box(plan_grasp(&c.image, c.centroid, &c.gripper, &config).ok());
-                },
-                101,
-            );
+            let us = median_us(101, || {
+                black_box(plan_grasp(&c.image, c.centroid, &c.gripper, &config).ok());
+            });
             times += &format!("{us:>16.1}");
         }
         let max_points = 2 * 4usize.pow(u32::from(level) + 1);
@@ -92,19 +80,13 @@ fn print_table(cases: &[Case]) {
     for c in cases {
         let config = PlannerConfig::default();
         let report = plan_grasp(&c.image, c.centroid, &c.gripper, &config).expect("valid");
-        let us = median_us(
-            || {
-                black_box(plan_grasp(&c.image, c.centroid, &c.gripper, &config).ok());
-            },
-            101,
-        );
+        let us = median_us(101, || {
+            black_box(plan_grasp(&c.image, c.centroid, &c.gripper, &config).ok());
+        });
         early += &format!("{:>11.1} (L{})", us, report.final_level());
-        let us = median_us(
-            || {
-                black_box(plan_exhaustive(&c.image, c.centroid, &c.gripper, &config).ok());
-            },
-            21,
-        );
+        let us = median_us(21, || {
+            black_box(plan_exhaustive(&c.image, c.centroid, &c.gripper, &config).ok());
+        });
         exhaustive += &format!("{us:>16.1}");
     }
     println!("early stop (default)          | {early}");

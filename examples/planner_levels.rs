@@ -6,13 +6,15 @@
 //!
 //! `cargo run --release --example planner_levels`
 
-use std::time::Instant;
-
 use vgr_grasp::{Gripper, PlannerConfig, plan_exhaustive, plan_grasp};
 use vgr_vision::{ShellParams, boundary_image};
 
+#[path = "../benches/support/median.rs"]
+mod median;
 #[path = "../vgr-grasp/tests/common/shapes.rs"]
 mod shapes;
+
+use median::median_us;
 
 /// The thesis' Table 6: level, points, average time (s).
 const THESIS: [(u8, u32, f64); 5] = [
@@ -22,18 +24,6 @@ const THESIS: [(u8, u32, f64); 5] = [
     (4, 2048, 2.4762),
     (5, 8192, 7.79045),
 ];
-
-fn median_us(runs: usize, mut f: impl FnMut()) -> f64 {
-    let mut t: Vec<f64> = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[runs / 2]
-}
 
 fn main() {
     let cases: Vec<_> = shapes::classes()

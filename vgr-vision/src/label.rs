@@ -4,6 +4,7 @@
 use image::{GrayImage, ImageBuffer, Luma};
 
 use crate::blob::{Accumulator, Blob};
+use crate::window::first_byte_with;
 
 /// Label image (0 background, `k` for `blobs[k − 1]`) and the blobs in the
 /// raster order of their first pixels.
@@ -204,24 +205,8 @@ fn run_boundary_count(state: &[u8], w: usize, h: usize, y: usize, xl: usize, xr:
 /// time: states are 0, 1 or 2, so a byte is unburnt exactly when its lowest
 /// bit is set. (A byte-wise scan was half of `find_target`'s time.)
 fn next_unburnt(state: &[u8], from: usize) -> Option<usize> {
-    const LOW_BITS: u128 = u128::from_le_bytes([1; 16]);
-    let rest = state.get(from..)?;
-    let mut chunks = rest.chunks_exact(16);
-    let mut offset = from;
-    for chunk in &mut chunks {
-        let mut bytes = [0u8; 16];
-        bytes.copy_from_slice(chunk);
-        let hits = u128::from_le_bytes(bytes) & LOW_BITS;
-        if hits != 0 {
-            return Some(offset + hits.trailing_zeros() as usize / 8);
-        }
-        offset += 16;
-    }
-    chunks
-        .remainder()
-        .iter()
-        .position(|&s| s == UNBURNT)
-        .map(|i| offset + i)
+    const _: () = assert!(UNBURNT == 1 && BURNT & 1 == 0 && BACKGROUND & 1 == 0);
+    first_byte_with(state.get(from..)?, UNBURNT).map(|i| from + i)
 }
 
 /// Moore-neighbour directions, clockwise on screen (y down), starting West.

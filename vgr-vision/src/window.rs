@@ -50,19 +50,27 @@ fn word(chunk: &[u8]) -> u128 {
 }
 
 fn first_nonzero(row: &[u8]) -> Option<usize> {
-    let mut chunks = row.chunks_exact(16);
+    first_byte_with(row, u8::MAX)
+}
+
+/// Index of the first byte that has a bit of `mask` set, scanning 16 bytes
+/// at a time.
+#[inline]
+pub(crate) fn first_byte_with(bytes: &[u8], mask: u8) -> Option<usize> {
+    let wide = u128::from_le_bytes([mask; 16]);
+    let mut chunks = bytes.chunks_exact(16);
     let mut offset = 0;
     for chunk in &mut chunks {
-        let w = word(chunk);
-        if w != 0 {
-            return Some(offset + w.trailing_zeros() as usize / 8);
+        let hits = word(chunk) & wide;
+        if hits != 0 {
+            return Some(offset + hits.trailing_zeros() as usize / 8);
         }
         offset += 16;
     }
     chunks
         .remainder()
         .iter()
-        .position(|&p| p != 0)
+        .position(|&b| b & mask != 0)
         .map(|i| offset + i)
 }
 

@@ -128,6 +128,22 @@ impl PinholeCamera {
     /// Projects a world point (mm) to pixel coordinates `(u, v)` for a tool
     /// at `tool`. The pixel may lie outside the image; check with
     /// [`PinholeCamera::contains`].
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use vgr_kinematics::{PinholeCamera, WorldPose};
+    /// let camera = PinholeCamera::default();
+    /// // The camera straight above a point (tool behind it by the mount offset)
+    /// // sees it at the principal point.
+    /// let [ox, oy, _] = camera.mount.offset;
+    /// let tool = WorldPose::new(-ox, -oy, 100.0, 0.0);
+    /// let (u, v) = camera.project(&tool, &Point3::new(0.0, 0.0, 0.0))?;
+    /// assert!((u - camera.cx).abs() < 1e-9 && (v - camera.cy).abs() < 1e-9);
+    /// // At θ = 0 image u runs along world +x.
+    /// let (u2, _) = camera.project(&tool, &Point3::new(5.0, 0.0, 0.0))?;
+    /// assert!(u2 > u);
+    /// # Ok::<(), vgr_kinematics::KinematicsError>(())
+    /// ```
     pub fn project(
         &self,
         tool: &WorldPose,

@@ -94,6 +94,39 @@ impl NeuralCalibration {
     /// input axis without spread, `InvalidParameter` for a bad config,
     /// `OutOfDomain` when `desired` lies outside the sampled region,
     /// `Network` when training fails.
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use vgr_kinematics::{
+    ///     CalibrationSample, ComputedKinematics, KinematicsError, NeuralCalibration,
+    ///     NeuralConfig, PinholeCamera, SideCamera, TwoBoxWorkspace, WorldPose, point_image_state,
+    /// };
+    /// let (camera, side) = (PinholeCamera::default(), SideCamera::default());
+    /// let target = Point3::new(0.0, 0.0, 10.0);
+    /// // A small two-box plan above the target (the thesis uses 2000 + 1000).
+    /// let mut plan = TwoBoxWorkspace::with_seed(3);
+    /// (plan.upper.count, plan.lower.count) = (150, 100);
+    /// let base = WorldPose::new(-40.0, 0.0, 40.0, 0.0);
+    /// let samples = plan
+    ///     .sample(&base)?
+    ///     .into_iter()
+    ///     .map(|pose| Ok(CalibrationSample::new(pose, point_image_state(&camera, &side, &target, 0.0, &pose)?)))
+    ///     .collect::<Result<Vec<_>, KinematicsError>>()?;
+    /// let desired = point_image_state(&camera, &side, &target, 0.0, &base)?;
+    /// let mut config = NeuralConfig { hidden: 10, ..NeuralConfig::default() };
+    /// config.train.max_epochs = 300;
+    /// let neural = NeuralCalibration::fit(&samples, &desired, &config)?;
+    /// // From a sampled pose, the move goes back towards the base pose.
+    /// let far = samples[0];
+    /// let offset = neural.target_offset(&far.state)?;
+    /// let (ex, ey) = (base.x - far.pose.x, base.y - far.pose.y);
+    /// assert!(offset.dx * ex + offset.dy * ey > 0.0);
+    /// // A state the plan never showed is refused, so a caller can fall back.
+    /// let mut outside = desired;
+    /// outside.u += 10_000.0;
+    /// assert!(matches!(neural.target_offset(&outside), Err(KinematicsError::OutOfDomain { .. })));
+    /// # Ok::<(), KinematicsError>(())
+    /// ```
     pub fn fit(
         samples: &[CalibrationSample],
         desired: &ImageState,

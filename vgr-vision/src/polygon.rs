@@ -86,6 +86,21 @@ pub fn polygon_angle(blob: &Blob, sides: u32) -> Result<f64, VisionError> {
 /// [`VisionError::InvalidParameter`] for fewer than 3 sides or a label with
 /// no blob; [`VisionError::NoOrientation`] when `|Cₙ|` is negligible (a
 /// disc, or a shape without n-fold structure).
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// // A 41×41 square turned by 10° (+x toward +y) about (50, 50).
+/// let (s, c) = 10f64.to_radians().sin_cos();
+/// let img = GrayImage::from_fn(100, 100, |x, y| {
+///     let (dx, dy) = (f64::from(x) - 50.0, f64::from(y) - 50.0);
+///     let (a, b) = (c * dx + s * dy, -s * dx + c * dy);
+///     Luma([if a.abs() <= 20.5 && b.abs() <= 20.5 { 255 } else { 0 }])
+/// });
+/// let labelling = vgr_vision::label_blobs(&img);
+/// let psi = vgr_vision::polygon_angle_from_moments(&labelling, 1, 4)?;
+/// assert!((psi.to_degrees() - 10.0).abs() < 1.0);
+/// # Ok::<(), vgr_vision::VisionError>(())
+/// ```
 pub fn polygon_angle_from_moments(
     labelling: &Labelling,
     label: u32,

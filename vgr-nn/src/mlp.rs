@@ -42,12 +42,13 @@ impl Normalization {
                 *h = h.max(x);
             }
         }
-        let offset = lo.iter().zip(&hi).map(|(l, h)| 0.5 * (l + h)).collect();
+        // Halves first: `h − l` and `l + h` overflow for data near ±f64::MAX.
+        let offset = lo.iter().zip(&hi).map(|(l, h)| 0.5 * l + 0.5 * h).collect();
         let scale = lo
             .iter()
             .zip(&hi)
             .map(|(l, h)| {
-                let half = 0.5 * (h - l);
+                let half = 0.5 * h - 0.5 * l;
                 if half > f64::EPSILON * (l.abs() + h.abs()).max(1.0) {
                     1.0 / half
                 } else {
@@ -69,24 +70,39 @@ impl Normalization {
         ensure_all_finite("rows", rows)?;
         let n = (rows.len() / width) as f64;
         let mut mean = vec![0.0; width];
+        // Largest magnitude per component: the variance is summed in units of
+        // it, so finite data near ±f64::MAX cannot overflow it to ∞ (whose
+        // reciprocal, a zero scale, would make the map singular).
+        let mut unit = vec![0f64; width];
         for row in rows.chunks_exact(width) {
-            mean.iter_mut().zip(row).for_each(|(m, &x)| *m += x / n);
+            for ((m, u), &x) in mean.iter_mut().zip(unit.iter_mut()).zip(row) {
+                *m += x / n;
+                *u = u.max(x.abs());
+            }
         }
         let mut var = vec![0.0; width];
         for row in rows.chunks_exact(width) {
-            for ((v, &x), &m) in var.iter_mut().zip(row).zip(&mean) {
-                *v += (x - m) * (x - m) / n;
+            for (((v, &x), &m), &u) in var.iter_mut().zip(row).zip(&mean).zip(&unit) {
+                let d = x / u - m / u;
+                *v += d * d / n;
             }
         }
         let scale = var
             .iter()
             .zip(&mean)
-            .map(|(&v, &m): (&f64, &f64)| {
-                let sd = v.sqrt();
-                if sd > f64::EPSILON * m.abs().max(1.0) && (1.0 / sd).is_finite() {
-                    1.0 / sd
+            .zip(&unit)
+            .map(|((&v, &m), &u): ((&f64, &f64), &f64)| {
+                let sd = u * v.sqrt();
+                // A constant component (or NaN from an all-zero one): centre only.
+                if sd.is_nan() || sd <= f64::EPSILON * m.abs().max(1.0) {
+                    return 1.0;
+                }
+                let inv = 1.0 / sd;
+                // sd can still round to ∞ within a factor 2 of f64::MAX.
+                if inv > 0.0 && inv.is_finite() {
+                    inv
                 } else {
-                    1.0
+                    0.5 / u
                 }
             })
             .collect();

@@ -49,3 +49,36 @@ fn a_malformed_saved_model_is_refused_on_load() {
     assert!(loaded.train(&data, &config).is_ok());
     assert_eq!(loaded.forward(&[0.0; 3]).expect("runs").len(), 2);
 }
+
+/// Finite data whose spread overflows (±1e300: the variance is ∞) must not
+/// give a zero normalisation scale, which `validate` forbids and which turns
+/// every output into ∞ / NaN.
+#[test]
+fn normalisation_of_data_near_the_float_limit_stays_invertible() {
+    use vgr_nn::Normalization;
+    let rows = [1e300, 2.0, -1e300, 3.0, 5e299, 4.0];
+    for norm in [
+        Normalization::standard(&rows, 2).expect("finite rows"),
+        Normalization::min_max(&rows, 2).expect("finite rows"),
+    ] {
+        assert!(
+            norm.scale.iter().all(|&s| s.is_finite() && s > 0.0),
+            "{norm:?}"
+        );
+        let mut net = Mlp::new(&[2, 3, 2], 4).expect("valid sizes");
+        assert!(net.set_normalization(norm.clone(), norm).is_ok());
+    }
+    let xs = [[1e300, 0.0], [-1e300, 1.0], [0.0, 2.0]];
+    let ys = [[1e300, 0.5], [-1e300, 0.25], [0.0, 0.0]];
+    let data = Dataset::from_rows(&xs, &ys).expect("finite rows");
+    let mut net = Mlp::new(&[2, 3, 2], 4).expect("valid sizes");
+    let config = TrainConfig {
+        max_epochs: 5,
+        ..TrainConfig::default()
+    };
+    if net.train(&data, &config).is_ok() {
+        assert!(net.validate().is_ok(), "{:?}", net.output_normalization());
+        let y = net.forward(&[0.0, 1.0]).expect("runs");
+        assert!(y.iter().all(|v| v.is_finite()), "{y:?}");
+    }
+}

@@ -149,3 +149,26 @@ fn rejection_totals_of_huge_counts_saturate() {
     assert_eq!(report.rejections().curvature, usize::MAX);
     assert_eq!(report.rejections().dominant(), Some(Rejection::Curvature));
 }
+
+/// A 4096×4096 frame with a part filling most of it, the deepest quadtree
+/// and the largest gripper the validation allows: a report, no overflow.
+#[test]
+fn a_4096_frame_at_the_deepest_level_with_the_largest_gripper() {
+    let mask = shapes::circle((4096, 4096), (2048, 2048), 1900);
+    let img = shell(&mask);
+    let config = PlannerConfig {
+        max_level: vgr_grasp::MAX_LEVEL,
+        early_stop: false,
+        record_samples: false,
+        ..PlannerConfig::default()
+    };
+    let m = vgr_grasp::MAX_GRIPPER_PX;
+    let gripper = Gripper::new(0.0, m, 4.0, 4.0);
+    let report = plan_grasp(&img, (2048.0, 2048.0), &gripper, &config).expect("valid input");
+    assert_eq!(report.levels.len(), usize::from(vgr_grasp::MAX_LEVEL));
+    let g = report.grasp.expect("a disc is graspable across");
+    assert!((g.width - 3800.0).abs() < 4.0, "{g:?}");
+    let wide = Gripper::new(0.0, m, m, m);
+    let report = plan_grasp(&img, (2048.0, 2048.0), &wide, &PlannerConfig::default());
+    assert!(report.is_ok());
+}

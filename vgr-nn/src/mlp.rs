@@ -70,39 +70,44 @@ impl Normalization {
         ensure_all_finite("rows", rows)?;
         let n = (rows.len() / width) as f64;
         let mut mean = vec![0.0; width];
-        // Largest magnitude per component: the variance is summed in units of
-        // it, so finite data near ±f64::MAX cannot overflow it to ∞ (whose
-        // reciprocal, a zero scale, would make the map singular).
-        let mut unit = vec![0f64; width];
         for row in rows.chunks_exact(width) {
-            for ((m, u), &x) in mean.iter_mut().zip(unit.iter_mut()).zip(row) {
-                *m += x / n;
-                *u = u.max(x.abs());
-            }
+            mean.iter_mut().zip(row).for_each(|(m, &x)| *m += x / n);
         }
         let mut var = vec![0.0; width];
         for row in rows.chunks_exact(width) {
-            for (((v, &x), &m), &u) in var.iter_mut().zip(row).zip(&mean).zip(&unit) {
-                let d = x / u - m / u;
-                *v += d * d / n;
+            for ((v, &x), &m) in var.iter_mut().zip(row).zip(&mean) {
+                *v += (x - m) * (x - m) / n;
             }
         }
         let scale = var
             .iter()
             .zip(&mean)
-            .zip(&unit)
-            .map(|((&v, &m), &u): ((&f64, &f64), &f64)| {
-                let sd = u * v.sqrt();
-                // A constant component (or NaN from an all-zero one): centre only.
+            .enumerate()
+            .map(|(k, (&v, &m))| {
+                // Finite data near ±f64::MAX overflow the variance to ∞,
+                // whose reciprocal, a zero scale, would make the map
+                // singular: then measure the spread in units of the largest
+                // magnitude.
+                let (sd, unit) = if v.is_finite() {
+                    (v.sqrt(), 1.0)
+                } else {
+                    let column = || rows.iter().skip(k).step_by(width);
+                    let unit = column().fold(0f64, |u, x| u.max(x.abs()));
+                    let v = column()
+                        .map(|&x| (x / unit - m / unit).powi(2) / n)
+                        .sum::<f64>();
+                    (unit * v.sqrt(), unit)
+                };
+                // A constant component is only centred.
                 if sd.is_nan() || sd <= f64::EPSILON * m.abs().max(1.0) {
                     return 1.0;
                 }
                 let inv = 1.0 / sd;
-                // sd can still round to ∞ within a factor 2 of f64::MAX.
+                // sd itself can round to ∞ within a factor 2 of f64::MAX.
                 if inv > 0.0 && inv.is_finite() {
                     inv
                 } else {
-                    0.5 / u
+                    0.5 / unit
                 }
             })
             .collect();

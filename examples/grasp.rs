@@ -11,12 +11,11 @@
 //! every blob touches it, the largest one; `--allow-border` always takes the
 //! largest. Without a polarity flag the polarity is the one that makes most of
 //! the image border background, or the other if only that one shows a part
-//! away from the border), builds its boundary
-//! image, plans, and prints the grasp: contacts, angle, width, cost, level,
-//! force closure and planning time. Without `--opening` the gripper is scaled
-//! to the part (opening 1.3 × the minor axis of its equivalent ellipse,
-//! fingers 6 % of its larger side). `--out` writes an
-//! overlay: every sampled candidate (grey: rejected for curvature, orange:
+//! away from the border), builds its boundary image, plans, and prints the
+//! grasp: contacts, angle, width, cost, level, force closure and planning
+//! time. Without `--opening` the gripper is scaled to the part (opening 1.3 ×
+//! the minor axis of its equivalent ellipse, fingers 6 % of its larger side).
+//! `--out` writes an overlay: every sampled candidate (grey: rejected for curvature, orange:
 //! width, red: collision or no opposite point, green: evaluated), the chosen
 //! grasp in blue and the open fingers' footprints. `--json` prints the whole
 //! `PlanReport` (without samples) as one JSON object.
@@ -73,9 +72,11 @@ fn parse() -> Result<Args, String> {
         }
     }
     if args.image.is_empty() {
-        return Err("usage: grasp IMAGE.png [--dark-on-light] [--allow-border] \
+        return Err(
+            "usage: grasp IMAGE.png [--dark-on-light | --bright-on-dark] [--allow-border] \
                     [--opening MIN MAX] [--out overlay.png] [--json]"
-            .into());
+                .into(),
+        );
     }
     Ok(args)
 }
@@ -203,9 +204,9 @@ fn background_polarity(gray: &GrayImage) -> Polarity {
 }
 
 /// The largest blob passing the default shape filter (any size: the thesis'
-/// 20 000 px cap is for its camera) that does not touch the image border, or
-/// unless `allow_border` is false, if there is none, the largest one that
-/// does. (`find_target` with `reject_border` would instead fail whenever the
+/// 20 000 px cap is for its camera) that does not touch the image border;
+/// with `allow_border`, or when every blob touches it, the largest of all.
+/// (`find_target` with `reject_border` would instead fail whenever the
 /// largest blob is the table.)
 fn pick_target(gray: &GrayImage, polarity: Polarity, allow_border: bool) -> Result<Target, String> {
     if !allow_border && let Some(t) = inner_target(gray, polarity)? {

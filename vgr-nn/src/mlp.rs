@@ -42,12 +42,13 @@ impl Normalization {
                 *h = h.max(x);
             }
         }
-        let offset = lo.iter().zip(&hi).map(|(l, h)| 0.5 * (l + h)).collect();
+        // Halves first: `h − l` and `l + h` overflow for data near ±f64::MAX.
+        let offset = lo.iter().zip(&hi).map(|(l, h)| 0.5 * l + 0.5 * h).collect();
         let scale = lo
             .iter()
             .zip(&hi)
             .map(|(l, h)| {
-                let half = 0.5 * (h - l);
+                let half = 0.5 * h - 0.5 * l;
                 if half > f64::EPSILON * (l.abs() + h.abs()).max(1.0) {
                     1.0 / half
                 } else {
@@ -81,12 +82,32 @@ impl Normalization {
         let scale = var
             .iter()
             .zip(&mean)
-            .map(|(&v, &m): (&f64, &f64)| {
-                let sd = v.sqrt();
-                if sd > f64::EPSILON * m.abs().max(1.0) && (1.0 / sd).is_finite() {
-                    1.0 / sd
+            .enumerate()
+            .map(|(k, (&v, &m))| {
+                // Finite data near ±f64::MAX overflow the variance to ∞,
+                // whose reciprocal, a zero scale, would make the map
+                // singular: then measure the spread in units of the largest
+                // magnitude.
+                let (sd, unit) = if v.is_finite() {
+                    (v.sqrt(), 1.0)
                 } else {
-                    1.0
+                    let column = || rows.iter().skip(k).step_by(width);
+                    let unit = column().fold(0f64, |u, x| u.max(x.abs()));
+                    let v = column()
+                        .map(|&x| (x / unit - m / unit).powi(2) / n)
+                        .sum::<f64>();
+                    (unit * v.sqrt(), unit)
+                };
+                // A constant component is only centred.
+                if sd.is_nan() || sd <= f64::EPSILON * m.abs().max(1.0) {
+                    return 1.0;
+                }
+                let inv = 1.0 / sd;
+                // sd itself can round to ∞ within a factor 2 of f64::MAX.
+                if inv > 0.0 && inv.is_finite() {
+                    inv
+                } else {
+                    0.5 / unit
                 }
             })
             .collect();
@@ -146,14 +167,48 @@ impl Normalization {
 /// assert_eq!(y.len(), 3);
 /// # Ok::<(), vgr_nn::NnError>(())
 /// ```
+///
+/// A deserialised model is checked with [`Mlp::validate`] while it loads: a
+/// saved file with inconsistent sizes, parameters or normalisation fails to
+/// load instead of panicking later in [`Mlp::forward`] or [`Mlp::train`].
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "Unchecked")
+)]
 pub struct Mlp {
     sizes: Vec<usize>,
     /// Per layer: weights `[output][input]` row-major, then the biases.
     params: Vec<f64>,
     input_norm: Normalization,
     output_norm: Normalization,
+}
+
+/// An [`Mlp`] as read from a file, before [`Mlp::validate`].
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct Unchecked {
+    sizes: Vec<usize>,
+    params: Vec<f64>,
+    input_norm: Normalization,
+    output_norm: Normalization,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<Unchecked> for Mlp {
+    type Error = NnError;
+
+    fn try_from(raw: Unchecked) -> Result<Self, NnError> {
+        let net = Mlp {
+            sizes: raw.sizes,
+            params: raw.params,
+            input_norm: raw.input_norm,
+            output_norm: raw.output_norm,
+        };
+        net.validate()?;
+        Ok(net)
+    }
 }
 
 /// Reusable buffers for [`Mlp::forward_into`] (and training): one per

@@ -86,6 +86,21 @@ pub fn polygon_angle(blob: &Blob, sides: u32) -> Result<f64, VisionError> {
 /// [`VisionError::InvalidParameter`] for fewer than 3 sides or a label with
 /// no blob; [`VisionError::NoOrientation`] when `|Cₙ|` is negligible (a
 /// disc, or a shape without n-fold structure).
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// // A 41×41 square turned by 10° (+x toward +y) about (50, 50).
+/// let (s, c) = 10f64.to_radians().sin_cos();
+/// let img = GrayImage::from_fn(100, 100, |x, y| {
+///     let (dx, dy) = (f64::from(x) - 50.0, f64::from(y) - 50.0);
+///     let (a, b) = (c * dx + s * dy, -s * dx + c * dy);
+///     Luma([if a.abs() <= 20.5 && b.abs() <= 20.5 { 255 } else { 0 }])
+/// });
+/// let labelling = vgr_vision::label_blobs(&img);
+/// let psi = vgr_vision::polygon_angle_from_moments(&labelling, 1, 4)?;
+/// assert!((psi.to_degrees() - 10.0).abs() < 1.0);
+/// # Ok::<(), vgr_vision::VisionError>(())
+/// ```
 pub fn polygon_angle_from_moments(
     labelling: &Labelling,
     label: u32,
@@ -99,19 +114,41 @@ pub fn polygon_angle_from_moments(
             reason: format!("no blob has label {label}"),
         })?;
     let (cx, cy) = blob.centroid;
+    let (w, h) = labelling.labels.dimensions();
+    if w == 0 || h == 0 {
+        return Err(VisionError::NoOrientation { sides });
+    }
+    // The blob's box clipped to the label image: the fields are public, so
+    // box and image need not agree.
     let bb = blob.bbox;
+    let (right, bottom) = (bb.right.min(w - 1), bb.bottom.min(h - 1));
+    // Radii relative to the farthest box corner (≥ every pixel's radius), so
+    // rⁿ stays in [0, 1] for any n instead of overflowing to ∞ (NaN angles at
+    // large n); the common factor cancels in arg Cₙ and in |Cₙ| / Σ rⁿ.
+    let corner = |x: u32, y: u32| (f64::from(x) - cx).hypot(f64::from(y) - cy);
+    let r_max = [
+        corner(bb.left, bb.top),
+        corner(right, bb.top),
+        corner(bb.left, bottom),
+        corner(right, bottom),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    if !(r_max > 0.0 && r_max.is_finite()) {
+        return Err(VisionError::NoOrientation { sides });
+    }
     let (mut re, mut im, mut norm) = (0f64, 0f64, 0f64);
-    let width = labelling.labels.width() as usize;
+    let width = w as usize;
     let raw = labelling.labels.as_raw();
-    for y in bb.top..=bb.bottom {
+    for y in bb.top..=bottom {
         let row = &raw[y as usize * width..][..width];
-        for x in bb.left..=bb.right {
+        for x in bb.left..=right {
             if row[x as usize] != label {
                 continue;
             }
             let (dx, dy) = (f64::from(x) - cx, f64::from(y) - cy);
             let r2 = dx * dx + dy * dy;
-            let (r, phi) = (r2.sqrt(), dy.atan2(dx));
+            let (r, phi) = (r2.sqrt() / r_max, dy.atan2(dx));
             let rn = r.powf(n);
             re += rn * (n * phi).cos();
             im += rn * (n * phi).sin();

@@ -29,6 +29,14 @@ fn lock(world: &Shared) -> MutexGuard<'_, World> {
     world.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The simulated clock as a `Duration`. The clock only ever adds finite,
+/// non-negative step times, but huge ones (a valid `1e300` s per frame) can
+/// exceed what a `Duration` holds or sum to infinity: saturate rather than
+/// let `Duration::from_secs_f64` panic.
+fn clock(seconds: f64) -> Duration {
+    Duration::try_from_secs_f64(seconds).unwrap_or(Duration::MAX)
+}
+
 /// A simulated vision-guided robot cell: table, parts, bins, an eye-in-hand
 /// camera, a side camera, a 4-DOF arm and a parallel-jaw gripper.
 ///
@@ -237,9 +245,10 @@ impl SimCell {
         self.lock().last_grasp
     }
 
-    /// Simulated time since the cell started.
+    /// Simulated time since the cell started (saturating at
+    /// `Duration::MAX` for absurdly long step times).
     pub fn time(&self) -> Duration {
-        Duration::from_secs_f64(self.lock().time)
+        clock(self.lock().time)
     }
 
     /// `move_to` calls so far.
@@ -339,7 +348,7 @@ impl Camera for SimCamera {
         Ok(Frame {
             image,
             sequence,
-            timestamp: Some(Duration::from_secs_f64(w.time)),
+            timestamp: Some(clock(w.time)),
         })
     }
 }

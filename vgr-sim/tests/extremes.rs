@@ -1,0 +1,128 @@
+//! Extreme but finite inputs (huge times, huge coordinates, huge images):
+//! typed errors or sane results, never a panic.
+
+#![allow(clippy::unwrap_used)]
+
+use std::time::Duration;
+
+use vgr_hal::{Arm, Camera, Gripper, WorldPose};
+use vgr_sim::{LibraryPart, Outline, PartPose, SimCell, SimConfig, SimError, Workspace};
+
+#[test]
+fn a_huge_frame_time_does_not_panic_the_clock() {
+    let mut cfg = SimConfig::default();
+    cfg.eye.frame_time_s = 1e300;
+    let cell = SimCell::new(cfg, 1).unwrap();
+    let mut eye = cell.eye_camera();
+    let a = eye.capture().unwrap();
+    let b = eye.capture().unwrap();
+    // 1e300 s does not fit a Duration: the clock saturates.
+    assert_eq!(a.timestamp, Some(Duration::MAX));
+    assert!(b.timestamp >= a.timestamp);
+    assert_eq!(cell.time(), Duration::MAX);
+}
+
+#[test]
+fn a_huge_move_time_does_not_panic_the_clock() {
+    let mut cfg = SimConfig::default();
+    cfg.arm.move_time_s = f64::MAX;
+    let cell = SimCell::new(cfg, 1).unwrap();
+    let mut arm = cell.arm();
+    // Three moves of f64::MAX seconds sum to infinity.
+    for _ in 0..3 {
+        arm.move_to(WorldPose::new(0.0, 0.0, 150.0, 0.0)).unwrap();
+    }
+    assert_eq!(cell.time(), Duration::MAX);
+    let frame = cell.eye_camera().capture().unwrap();
+    assert_eq!(frame.timestamp, Some(Duration::MAX));
+}
+
+#[test]
+fn huge_workspace_and_poses_render_and_grasp_without_panic() {
+    let mut cfg = SimConfig::default();
+    cfg.table.half_x = 1e300;
+    cfg.table.half_y = 1e300;
+    cfg.side.camera.position[0] = -1e301;
+    cfg.arm.workspace = Workspace {
+        min: WorldPose::new(-1e305, -1e305, 0.0, -1e300),
+        max: WorldPose::new(1e305, 1e305, 1e305, 1e300),
+    };
+    cfg.bins.clear();
+    let cell = SimCell::new(cfg, 2).unwrap();
+    cell.place_part(
+        LibraryPart::Sleeve.part(),
+        PartPose::new(1e299, -1e299, 1e299),
+    )
+    .unwrap();
+    cell.place_part(LibraryPart::Brace.part(), PartPose::new(0.0, 0.0, 0.3))
+        .unwrap();
+    let (mut eye, mut side, mut arm, mut gripper) = (
+        cell.eye_camera(),
+        cell.side_camera(),
+        cell.arm(),
+        cell.gripper(),
+    );
+    for p in [
+        WorldPose::new(1e299, -1e299, 10.0, 1e299),
+        WorldPose::new(1e305, 1e305, 1e305, 1e300),
+        WorldPose::new(0.0, 0.0, 1e-300, 0.0),
+        WorldPose::new(0.0, 0.0, 3.0, 0.0),
+    ] {
+        arm.move_to(p).unwrap();
+        let _ = eye.capture().unwrap();
+        let _ = side.capture().unwrap();
+        let _ = gripper.close().unwrap();
+        gripper.open().unwrap();
+    }
+}
+
+#[test]
+fn huge_gripper_and_camera_numbers_do_not_panic() {
+    let mut cfg = SimConfig::default();
+    cfg.gripper.max_opening = 1e308;
+    cfg.gripper.finger_depth = 1e308;
+    cfg.gripper.finger_width = 1e308;
+    cfg.gripper.finger_length = 1e308;
+    cfg.gripper.body_height = 1e308;
+    cfg.gripper.body_width = 1e308;
+    cfg.gripper.friction = 1e308;
+    cfg.eye.noise_sigma = 1e308;
+    cfg.side.noise_sigma = 1e308;
+    cfg.eye.wall_shade = 1e308;
+    cfg.eye.camera.focal_px = 1e308;
+    cfg.side.camera.focal_px = 1e308;
+    cfg.table.gradient = [1e300, -1e300];
+    cfg.faults.eye.burst_sigma = 1e308;
+    cfg.faults.eye.burst_probability = 1.0;
+    let cell = SimCell::new(cfg, 3).unwrap();
+    cell.place_part(LibraryPart::GoodCup.part(), PartPose::new(0.0, 0.0, 0.0))
+        .unwrap();
+    let _ = cell.eye_camera().capture().unwrap();
+    let _ = cell.side_camera().capture().unwrap();
+    cell.arm()
+        .move_to(WorldPose::new(0.0, 0.0, 20.0, 0.0))
+        .unwrap();
+    let _ = cell.gripper().close().unwrap();
+    let _ = cell.eye_camera().capture().unwrap();
+    let _ = cell.side_camera().capture().unwrap();
+}
+
+#[test]
+fn tiny_images_render() {
+    let mut cfg = SimConfig::default();
+    cfg.eye.camera.width = 1;
+    cfg.eye.camera.height = 1;
+    cfg.side.camera.width = 1;
+    cfg.side.camera.height = 1;
+    let cell = SimCell::new(cfg, 4).unwrap();
+    cell.place_part(LibraryPart::GoodCup.part(), PartPose::new(0.0, 0.0, 0.0))
+        .unwrap();
+    assert_eq!(
+        cell.eye_camera().capture().unwrap().image.dimensions(),
+        (1, 1)
+    );
+    assert_eq!(
+        cell.side_camera().capture().unwrap().image.dimensions(),
+        (1, 1)
+    );
+}

@@ -151,7 +151,8 @@ impl Outline {
     ///
     /// Errors with [`SimError::InvalidOutline`] for fewer than three distinct
     /// vertices, non-finite coordinates, zero area, self-intersecting
-    /// contours, holes outside the outer contour or touching it or each other.
+    /// contours, holes outside the outer contour or touching it or each other,
+    /// and coordinates so large that the area or centroid overflows.
     pub fn new(outer: Vec<P2>, holes: Vec<Vec<P2>>) -> Result<Outline, SimError> {
         let mut outer = clean_ring("outer contour", &outer)?;
         if ring_self_intersects(&outer) {
@@ -187,10 +188,24 @@ impl Outline {
             }
             cleaned.push(h);
         }
-        Ok(Outline {
+        let outline = Outline {
             outer,
             holes: cleaned,
-        })
+        };
+        // Coordinates near 1e154 pass the checks above but overflow the
+        // area, centroid or compactness sums to ∞ (and then NaN vertices
+        // after centring): refuse them here, where the numbers are made.
+        let c = outline.centroid();
+        if !(outline.area().is_finite()
+            && c[0].is_finite()
+            && c[1].is_finite()
+            && outline.compactness().is_finite())
+        {
+            return Err(SimError::InvalidOutline(
+                "coordinates too large: area or centroid overflows".into(),
+            ));
+        }
+        Ok(outline)
     }
 
     /// A simple polygon without holes.

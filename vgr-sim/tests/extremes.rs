@@ -126,3 +126,17 @@ fn tiny_images_render() {
         (1, 1)
     );
 }
+
+#[test]
+fn an_outline_whose_area_overflows_is_refused() {
+    // Each cross product is 1e308 (finite), their sum overflows to ∞.
+    let s = 1e154;
+    let r = Outline::polygon(vec![[-s, -s], [s, -s], [s, s], [-s, s]]);
+    assert!(matches!(r, Err(SimError::InvalidOutline(_))), "{r:?}");
+    // Large but representable outlines still work, with a finite centroid.
+    let s = 1e100;
+    let o = Outline::polygon(vec![[0.0, 0.0], [s, 0.0], [s, s], [0.0, s]]).unwrap();
+    assert!((o.area() / (s * s) - 1.0).abs() < 1e-12);
+    let c = o.centroid();
+    assert!((c[0] / s - 0.5).abs() < 1e-12 && (c[1] / s - 0.5).abs() < 1e-12);
+}

@@ -377,6 +377,11 @@ pub struct Faults {
     pub nudge: Option<Nudge>,
 }
 
+/// Largest image side either simulated camera renders, px: a frame's
+/// buffers are allocated per pixel, so `u32::MAX`-sized images would fail to
+/// allocate (a panic) instead of being refused.
+pub const MAX_IMAGE_SIDE: u32 = 8192;
+
 /// The whole simulated cell.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -443,7 +448,8 @@ impl SimConfig {
         c
     }
 
-    /// Checks every parameter; the cell refuses to start on an invalid one.
+    /// Checks every parameter; the cell refuses to start on an invalid one
+    /// (camera images are at most [`MAX_IMAGE_SIDE`] pixels per side).
     pub fn validate(&self) -> Result<(), SimError> {
         let bad =
             |name: &'static str, reason: String| Err(SimError::InvalidConfig { name, reason });
@@ -480,6 +486,21 @@ impl SimConfig {
             positive("bin.half_size", b.half_size[1])?;
         }
         self.eye.camera.validate()?;
+        let size = |name: &'static str, w: u32, h: u32| {
+            if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+                bad(
+                    name,
+                    format!("{w}×{h} exceeds the simulator's {MAX_IMAGE_SIDE} px per side"),
+                )
+            } else {
+                Ok(())
+            }
+        };
+        size(
+            "eye.camera size",
+            self.eye.camera.width,
+            self.eye.camera.height,
+        )?;
         non_negative("eye.noise_sigma", self.eye.noise_sigma)?;
         non_negative("eye.wall_shade", self.eye.wall_shade)?;
         non_negative("eye.frame_time_s", self.eye.frame_time_s)?;
@@ -497,6 +518,7 @@ impl SimConfig {
         if s.width == 0 || s.height == 0 {
             return bad("side.camera size", "must be non-zero".into());
         }
+        size("side.camera size", s.width, s.height)?;
         if s.position[0] >= -self.table.half_x {
             return bad(
                 "side.camera.position",

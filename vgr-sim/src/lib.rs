@@ -94,8 +94,8 @@ mod world;
 
 pub use cell::{SimArm, SimCamera, SimCell, SimGripper};
 pub use config::{
-    ArmConfig, Bin, CameraFaults, EyeCameraConfig, Faults, GripperConfig, Nudge, Occlusion,
-    SideCameraConfig, SimConfig, TableConfig, Workspace,
+    ArmConfig, Bin, CameraFaults, EyeCameraConfig, Faults, GripperConfig, MAX_IMAGE_SIDE, Nudge,
+    Occlusion, SideCameraConfig, SimConfig, TableConfig, Workspace,
 };
 pub use error::SimError;
 pub use geometry::{Outline, P2};

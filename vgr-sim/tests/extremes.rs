@@ -6,7 +6,9 @@
 use std::time::Duration;
 
 use vgr_hal::{Arm, Camera, Gripper, WorldPose};
-use vgr_sim::{LibraryPart, Outline, PartPose, SimCell, SimConfig, SimError, Workspace};
+use vgr_sim::{
+    LibraryPart, MAX_IMAGE_SIDE, Outline, PartPose, SimCell, SimConfig, SimError, Workspace,
+};
 
 #[test]
 fn a_huge_frame_time_does_not_panic_the_clock() {
@@ -139,4 +141,28 @@ fn an_outline_whose_area_overflows_is_refused() {
     assert!((o.area() / (s * s) - 1.0).abs() < 1e-12);
     let c = o.centroid();
     assert!((c[0] / s - 0.5).abs() < 1e-12 && (c[1] / s - 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn an_absurd_image_size_is_refused_not_allocated() {
+    let refused =
+        |cfg: SimConfig| matches!(SimCell::new(cfg, 1), Err(SimError::InvalidConfig { .. }));
+    let mut cfg = SimConfig::default();
+    cfg.eye.camera.width = u32::MAX;
+    cfg.eye.camera.height = u32::MAX;
+    assert!(refused(cfg));
+    let mut cfg = SimConfig::default();
+    cfg.side.camera.width = u32::MAX;
+    cfg.side.camera.height = u32::MAX;
+    assert!(refused(cfg));
+    let mut cfg = SimConfig::default();
+    cfg.side.camera.height = MAX_IMAGE_SIDE + 1;
+    assert!(refused(cfg));
+    // The limit itself is accepted and renders at that size.
+    let mut cfg = SimConfig::default();
+    cfg.eye.camera.width = MAX_IMAGE_SIDE;
+    cfg.eye.camera.height = 2;
+    let cell = SimCell::new(cfg, 1).unwrap();
+    let frame = cell.eye_camera().capture().unwrap();
+    assert_eq!(frame.image.dimensions(), (MAX_IMAGE_SIDE, 2));
 }

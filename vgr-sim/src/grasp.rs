@@ -6,7 +6,10 @@
 //! 1. **Collision.** If, at the current opening, a finger's footprint
 //!    (`finger_depth` along the axis × `finger_width` across it) overlaps a
 //!    part whose top is above the fingertips, the finger came down on the
-//!    part: the grasp fails with [`GraspReason::FingerCollision`] and
+//!    part; if the body's footprint (the fully open jaws plus a finger depth
+//!    each side along the axis × `body_width`) overlaps a part whose top is
+//!    above the body's underside (`finger_length` above the fingertips), the
+//!    body came down on it. Either way the grasp fails with [`GraspReason::FingerCollision`] and
 //!    `close()` reports [`GripOutcome::Empty`] (a recoverable miss rather
 //!    than a device fault, so a cell can retry with another grasp).
 //! 2. **Contacts.** Each jaw stops at the first crossing of the grasp axis
@@ -37,7 +40,9 @@ pub enum GraspReason {
     /// The fingertips are above every part (or engage it by less than
     /// `min_engagement`).
     AboveParts,
-    /// A finger came down on the part.
+    /// A finger came down on the part, or the gripper body above the fingers
+    /// did (the part is taller than the fingertips' height plus
+    /// `finger_length` under the body).
     FingerCollision {
         /// The part hit.
         part: PartId,
@@ -113,34 +118,49 @@ impl World {
             })
             .map(|(i, _)| i)
             .collect();
-        // 1. Fingers landing on a part.
-        for &i in &engaged {
-            let s = &self.parts[i];
+        // 1. Fingers (or the body above them) landing on a part.
+        let footprint = |along: f64, half: [f64; 2]| {
+            let centre = [origin[0] + along * d[0], origin[1] + along * d[1]];
+            let corner = |sa: f64, sb: f64| {
+                [
+                    centre[0] + sa * half[0] * d[0] + sb * half[1] * e[0],
+                    centre[1] + sa * half[0] * d[1] + sb * half[1] * e[1],
+                ]
+            };
+            [
+                corner(-1.0, -1.0),
+                corner(1.0, -1.0),
+                corner(1.0, 1.0),
+                corner(-1.0, 1.0),
+            ]
+        };
+        let finger_half = [g.finger_depth / 2.0, g.finger_width / 2.0];
+        let fingers =
+            [1.0, -1.0].map(|sign| footprint(sign * (half + finger_half[0]), finger_half));
+        // The body spans the fully open jaws and starts where the fingers end.
+        let body = footprint(
+            0.0,
+            [g.max_opening / 2.0 + g.finger_depth, g.body_width / 2.0],
+        );
+        let body_z = tool.z + g.finger_length;
+        for s in self.parts.iter() {
+            if s.location != PartLocation::Table {
+                continue;
+            }
+            let top = s.elevation + s.part.height();
             let r = s.pose.rigid();
-            for sign in [1.0, -1.0] {
-                let c = half + g.finger_depth / 2.0;
-                let centre = [origin[0] + sign * d[0] * c, origin[1] + sign * d[1] * c];
-                let (a, b) = (g.finger_depth / 2.0, g.finger_width / 2.0);
-                let corner = |sa: f64, sb: f64| {
-                    [
-                        centre[0] + sa * a * d[0] + sb * b * e[0],
-                        centre[1] + sa * a * d[1] + sb * b * e[1],
-                    ]
-                };
-                let rect = [
-                    corner(-1.0, -1.0),
-                    corner(1.0, -1.0),
-                    corner(1.0, 1.0),
-                    corner(-1.0, 1.0),
-                ];
-                if rect_overlaps(s.part.outline(), &r, &rect) {
-                    self.opening = g.min_opening;
-                    return empty(
-                        GraspReason::FingerCollision { part: s.id },
-                        Some(s.id),
-                        None,
-                    );
-                }
+            let hits_finger = top > tool.z + g.min_engagement
+                && fingers
+                    .iter()
+                    .any(|f| rect_overlaps(s.part.outline(), &r, f));
+            let hits_body = top > body_z && rect_overlaps(s.part.outline(), &r, &body);
+            if hits_finger || hits_body {
+                self.opening = g.min_opening;
+                return empty(
+                    GraspReason::FingerCollision { part: s.id },
+                    Some(s.id),
+                    None,
+                );
             }
         }
         // 2. Contacts on the axis between the jaws.

@@ -73,8 +73,8 @@
 //!   top and bottom outlines: exact for convex parts and for the top row
 //!   that `w` uses; it fills sideways see-through gaps of concave parts.
 //! * The gripper: thin-finger contacts on the grasp axis line, collision
-//!   only checked when closing (a descent onto a part is not stopped by the
-//!   arm), the part slides to centre between symmetric jaws, no torque or
+//!   (fingers and body as boxes) only checked when closing (a descent onto a
+//!   part is not stopped by the arm), the part slides to centre between symmetric jaws, no torque or
 //!   gravity check on an off-centre hold, parts never tip or bounce.
 //! * Parts on the table do not collide with each other; a released part
 //!   lands flat at the tool's (x, y) even on top of another.

@@ -215,6 +215,36 @@ fn fingers_coming_down_on_the_part_are_a_collision_and_nothing_is_held() {
 }
 
 #[test]
+fn the_gripper_body_cannot_pass_through_a_tall_part() {
+    // The 58 mm cup between 90 mm-open jaws clears both fingers, but with the
+    // fingertips at z the 45 mm fingers end (and the 70 mm-wide body starts)
+    // at z + 45: below the cup's top for z < 13, so the body sits on the cup.
+    let g = SimConfig::ideal().gripper;
+    let h = LibraryPart::GoodCup.part().height();
+    for (z, holds) in [(5.0, false), (12.0, false), (14.0, true), (25.0, true)] {
+        let (cell, id) = cup_cell();
+        cell.arm()
+            .move_to(WorldPose::new(20.0, -10.0, z, 0.0))
+            .unwrap();
+        let outcome = cell.gripper().close().unwrap();
+        assert_eq!(
+            outcome.is_holding(),
+            holds,
+            "z {z} (body bottom {}, cup top {h}): {:?}",
+            z + g.finger_length,
+            cell.last_grasp()
+        );
+        if !holds {
+            assert_eq!(
+                cell.last_grasp().unwrap().reason,
+                GraspReason::FingerCollision { part: id }
+            );
+            assert!(cell.held_part().is_none());
+        }
+    }
+}
+
+#[test]
 fn closing_above_the_part_or_beside_it_grips_nothing() {
     let (cell, _) = cup_cell();
     cell.arm()

@@ -149,14 +149,25 @@ impl<T: Read + Write> LineArm<T> {
             return Err(LineArmError::Disconnected);
         }
         if !self.line.ends_with('\n') {
-            return Err(if n as u64 >= MAX_LINE {
-                LineArmError::Protocol(format!("reply longer than {MAX_LINE} bytes"))
-            } else {
-                LineArmError::Disconnected
-            });
+            if n as u64 >= MAX_LINE {
+                // Drop the rest of the over-long line so the next command
+                // reads its own reply, not this line's tail. A failure here
+                // (a timeout mid-line) leaves the link out of step anyway.
+                let _ = self.stream.skip_until(b'\n');
+                return Err(LineArmError::Protocol(format!(
+                    "reply longer than {MAX_LINE} bytes"
+                )));
+            }
+            return Err(LineArmError::Disconnected);
         }
         let reply = self.line.trim_end();
-        if let Some(rest) = reply.strip_prefix("ERR") {
+        // `ERR` alone or `ERR <CODE> ...`; "ERRATIC" is no error reply.
+        let err = if reply == "ERR" {
+            Some("")
+        } else {
+            reply.strip_prefix("ERR ")
+        };
+        if let Some(rest) = err {
             let rest = rest.trim_start();
             let (code, message) = rest.split_once(' ').unwrap_or((rest, ""));
             if code.is_empty() {

@@ -297,3 +297,70 @@ proptest! {
         let _ = parse_pose(&s);
     }
 }
+
+/// Canned controller replies in, commands out.
+struct Scripted {
+    replies: std::io::Cursor<Vec<u8>>,
+    sent: Vec<u8>,
+}
+
+impl Read for Scripted {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.replies.read(buf)
+    }
+}
+
+impl Write for Scripted {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.sent.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+fn scripted(replies: &[u8]) -> LineArm<Scripted> {
+    LineArm::new(Scripted {
+        replies: std::io::Cursor::new(replies.to_vec()),
+        sent: Vec::new(),
+    })
+}
+
+#[test]
+fn only_err_followed_by_a_space_or_nothing_is_an_error_reply() {
+    let mut arm = scripted(b"ERRATIC\nERR\nERR RANGE too far\nERR  FAULT two spaces\n");
+    // "ERRATIC" is not an ERR reply: it is simply not the OK a MOVE expects.
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert!(
+        matches!(&e, LineArmError::Protocol(m) if m.contains("ERRATIC")),
+        "{e:?}"
+    );
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert!(matches!(e, LineArmError::Protocol(_)), "{e:?}");
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::OutOfWorkspace);
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Fault, "{e:?}");
+}
+
+#[test]
+fn a_too_long_reply_is_refused_and_the_next_reply_is_read_in_step() {
+    let mut replies = b"POS ".to_vec();
+    replies.extend(std::iter::repeat_n(
+        b'1',
+        2 * vgr_hal::line::MAX_LINE as usize,
+    ));
+    replies.extend_from_slice(b"\nOK\n");
+    let mut arm = scripted(&replies);
+    assert!(matches!(arm.pose(), Err(LineArmError::Protocol(_))));
+    // The rest of the long line was discarded: the MOVE gets its own OK.
+    arm.move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0)).unwrap();
+}

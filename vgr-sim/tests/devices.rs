@@ -483,3 +483,58 @@ fn a_nudge_moves_the_part_during_the_approach() {
         .unwrap();
     assert_eq!(cell.part(id).unwrap().pose, p);
 }
+
+#[test]
+fn random_drops_and_bursts_happen_at_their_rates_and_repeat_with_the_seed() {
+    // Small frames: this test is about which captures fail, not pixels.
+    let mut cfg = SimConfig::ideal();
+    cfg.eye.camera.width = 16;
+    cfg.eye.camera.height = 12;
+    cfg.side.camera.width = 16;
+    cfg.side.camera.height = 12;
+    cfg.eye.noise_sigma = 0.0;
+    cfg.faults.eye = CameraFaults {
+        drop_probability: 0.25,
+        burst_probability: 0.5,
+        burst_sigma: 40.0,
+        ..Default::default()
+    };
+    let run = |seed: u64, side_too: bool| {
+        let cell = SimCell::new(cfg.clone(), seed).unwrap();
+        let (mut eye, mut side) = (cell.eye_camera(), cell.side_camera());
+        let mut pattern = Vec::new();
+        for _ in 0..400 {
+            pattern.push(match eye.capture() {
+                Err(e) => {
+                    assert_eq!(e.kind(), ErrorKind::Timeout);
+                    'd'
+                }
+                // Without sensor noise a plain table frame is flat: any
+                // spread is the burst.
+                Ok(f) if f.image.pixels().any(|p| p[0] != f.image.get_pixel(0, 0)[0]) => 'b',
+                Ok(_) => '.',
+            });
+            if side_too {
+                side.capture().unwrap();
+            }
+        }
+        pattern
+    };
+    let a = run(11, false);
+    let drops = a.iter().filter(|&&c| c == 'd').count();
+    let bursts = a.iter().filter(|&&c| c == 'b').count();
+    // 400 draws at p = 0.25: mean 100, σ ≈ 8.7; bursts among 300 delivered at 0.5.
+    assert!((70..=130).contains(&drops), "{drops} drops");
+    let delivered = 400 - drops;
+    assert!(
+        (bursts as f64 - delivered as f64 / 2.0).abs() < 0.15 * delivered as f64,
+        "{bursts} bursts of {delivered}"
+    );
+    assert_eq!(a, run(11, false), "same seed, same faults");
+    assert_eq!(
+        a,
+        run(11, true),
+        "the side camera draws from its own stream"
+    );
+    assert_ne!(a, run(12, false));
+}

@@ -23,31 +23,42 @@ use crate::raster::{Coverage, Rasterizer};
 use crate::world::{PartLocation, PartState};
 
 /// Reusable buffers, so a frame allocates only its output image. One per
-/// camera: the albedo buffer keeps its background value between frames and
-/// only the rectangle the last frame painted is reset.
+/// camera.
 #[derive(Debug, Default)]
 pub(crate) struct RenderScratch {
-    /// Background value the albedo holds outside `dirty`.
-    base: f32,
-    /// Pixel rectangle `[x0, y0, x1, y1)` painted since the last reset.
-    dirty: Option<[usize; 4]>,
+    canvas: Canvas,
     raster: Rasterizer,
     cov_a: Coverage,
     cov_b: Coverage,
-    albedo: Vec<f32>,
     world: Vec<P2>,
     poly: Vec<[f32; 2]>,
     points: Vec<[f32; 2]>,
 }
 
-impl RenderScratch {
-    /// Makes `albedo` a `width` × `height` buffer of `base`, touching only
+/// The albedo buffer a frame is painted into. It keeps its background value
+/// between frames and only the rectangle the last frame painted is reset.
+#[derive(Debug, Default)]
+struct Canvas {
+    width: usize,
+    height: usize,
+    /// Background value the albedo holds outside `dirty`.
+    base: f32,
+    /// Pixel rectangle `[x0, y0, x1, y1)` painted since the last reset.
+    dirty: Option<[usize; 4]>,
+    albedo: Vec<f32>,
+}
+
+impl Canvas {
+    /// Makes the albedo a `width` × `height` buffer of `base`, touching only
     /// what the last frame painted when the size and base are unchanged.
     fn reset(&mut self, width: usize, height: usize, base: f32) {
-        if self.albedo.len() != width * height || self.base != base {
+        if (self.width, self.height) != (width, height)
+            || self.albedo.len() != width * height
+            || self.base != base
+        {
             self.albedo.clear();
             self.albedo.resize(width * height, base);
-            self.base = base;
+            (self.width, self.height, self.base) = (width, height, base);
         } else if let Some([x0, y0, x1, y1]) = self.dirty {
             for row in y0..y1 {
                 self.albedo[row * width + x0..row * width + x1].fill(base);
@@ -55,22 +66,43 @@ impl RenderScratch {
         }
         self.dirty = None;
     }
-}
 
-fn mark(dirty: &mut Option<[usize; 4]>, cov: &Coverage) {
-    if cov.w == 0 || cov.h == 0 {
-        return;
+    /// Grows the dirty rectangle to cover `cov`.
+    fn mark(&mut self, cov: &Coverage) {
+        if cov.w == 0 || cov.h == 0 {
+            return;
+        }
+        let r = [cov.x0, cov.y0, cov.x0 + cov.w, cov.y0 + cov.h];
+        self.dirty = Some(match self.dirty {
+            None => r,
+            Some(d) => [
+                d[0].min(r[0]),
+                d[1].min(r[1]),
+                d[2].max(r[2]),
+                d[3].max(r[3]),
+            ],
+        });
     }
-    let r = [cov.x0, cov.y0, cov.x0 + cov.w, cov.y0 + cov.h];
-    *dirty = Some(match *dirty {
-        None => r,
-        Some(d) => [
-            d[0].min(r[0]),
-            d[1].min(r[1]),
-            d[2].max(r[2]),
-            d[3].max(r[3]),
-        ],
-    });
+
+    /// `albedo = albedo · (1 − a) + value · a` over the coverage.
+    fn composite(&mut self, cov: &Coverage, value: f32) {
+        self.mark(cov);
+        for row in 0..cov.h {
+            let src = &cov.data[row * cov.w..(row + 1) * cov.w];
+            let start = (cov.y0 + row) * self.width + cov.x0;
+            for (d, &a) in self.albedo[start..start + cov.w].iter_mut().zip(src) {
+                if a > 0.0 {
+                    *d += (value - *d) * a;
+                }
+            }
+        }
+    }
+
+    /// Fills the rasteriser's polygons into `cov` and composites them in `value`.
+    fn paint(&mut self, raster: &mut Rasterizer, cov: &mut Coverage, value: f32) {
+        raster.fill(self.width, self.height, cov);
+        self.composite(cov, value);
+    }
 }
 
 /// Nearest depth rendered, mm: a part closer to the camera than this is skipped.
@@ -201,26 +233,6 @@ fn add_prism(
 fn transform_ring(r: &Rigid2, ring: &[P2], out: &mut Vec<P2>) {
     out.clear();
     out.extend(ring.iter().map(|p| r.apply(*p)));
-}
-
-/// `dst = dst · (1 − a) + value · a` over the coverage.
-fn composite(
-    albedo: &mut [f32],
-    dirty: &mut Option<[usize; 4]>,
-    width: usize,
-    cov: &Coverage,
-    value: f32,
-) {
-    mark(dirty, cov);
-    for row in 0..cov.h {
-        let src = &cov.data[row * cov.w..(row + 1) * cov.w];
-        let start = (cov.y0 + row) * width + cov.x0;
-        for (d, &a) in albedo[start..start + cov.w].iter_mut().zip(src) {
-            if a > 0.0 {
-                *d += (value - *d) * a;
-            }
-        }
-    }
 }
 
 /// Inverse of the standard normal CDF (Acklam's rational approximation,
@@ -383,13 +395,12 @@ pub(crate) fn render_eye(
     let (width, height) = (cam.width as usize, cam.height as usize);
     let view = EyeView::new(cam, tool);
     let table = f32::from(cfg.table.gray);
-    scratch.reset(width, height, table);
+    scratch.canvas.reset(width, height, table);
     let RenderScratch {
-        dirty,
+        canvas,
         raster,
         cov_a,
         cov_b,
-        albedo,
         world,
         poly,
         ..
@@ -407,14 +418,7 @@ pub(crate) fn render_eye(
             raster.clear();
             continue;
         }
-        raster.fill(width, height, cov_a);
-        composite(
-            albedo,
-            dirty,
-            width,
-            cov_a,
-            gray * cfg.eye.wall_shade as f32,
-        );
+        canvas.paint(raster, cov_a, gray * cfg.eye.wall_shade as f32);
         // The table seen through each hole.
         for hole in outline.holes() {
             transform_ring(&r, hole, world);
@@ -428,13 +432,13 @@ pub(crate) fn render_eye(
                 raster.add(poly, true);
             }
             raster.fill(width, height, cov_b);
-            mark(dirty, cov_a);
+            canvas.mark(cov_a);
             for row in 0..cov_a.h {
                 for col in 0..cov_a.w {
                     let (x, y) = (cov_a.x0 + col, cov_a.y0 + row);
                     let a = cov_a.data[row * cov_a.w + col].min(cov_b.at(x, y));
                     if a > 0.0 {
-                        let d = &mut albedo[y * width + x];
+                        let d = &mut canvas.albedo[y * width + x];
                         *d += (table - *d) * a;
                     }
                 }
@@ -449,16 +453,14 @@ pub(crate) fn render_eye(
                     raster.add(poly, k == 0);
                 }
             }
-            raster.fill(width, height, cov_a);
-            composite(albedo, dirty, width, cov_a, gray);
+            canvas.paint(raster, cov_a, gray);
         }
     }
     if let Some(o) = occlusion {
         raster.clear();
         let [u0, v0, u1, v1] = o.rect.map(|v| v as f32);
         raster.add(&[[u0, v0], [u1, v0], [u1, v1], [u0, v1]], true);
-        raster.fill(width, height, cov_a);
-        composite(albedo, dirty, width, cov_a, f32::from(o.gray));
+        canvas.paint(raster, cov_a, f32::from(o.gray));
     }
     // Lighting 1 + gx·X + gy·Y at the table point under each pixel: with the
     // ray r(u, v) = r0 + u·ru + v·rv and the camera centre c, the table point
@@ -483,7 +485,7 @@ pub(crate) fn render_eye(
         let num1 = ru.z * k - c.z * (gx * ru.x + gy * ru.y);
         Some(([num0 as f32, num1 as f32], [row0.z as f32, ru.z as f32]))
     };
-    finish(albedo, width, height, sigma, rng, light)
+    finish(&canvas.albedo, width, height, sigma, rng, light)
 }
 
 /// Convex hull (monotone chain) of a few points, counter-clockwise.
@@ -556,12 +558,13 @@ pub(crate) fn render_side(
     let cam = &sc.camera;
     let (width, height) = (cam.width as usize, cam.height as usize);
     let view = SideView(cam);
-    scratch.reset(width, height, f32::from(sc.background));
+    scratch
+        .canvas
+        .reset(width, height, f32::from(sc.background));
     let RenderScratch {
-        dirty,
+        canvas,
         raster,
         cov_a,
-        albedo,
         world,
         poly,
         points,
@@ -574,8 +577,7 @@ pub(crate) fn render_side(
     if project_ring(&view, &corners, 0.0, poly) {
         raster.add(poly, true);
     }
-    raster.fill(width, height, cov_a);
-    composite(albedo, dirty, width, cov_a, f32::from(sc.table_gray));
+    canvas.paint(raster, cov_a, f32::from(sc.table_gray));
     // A part's side silhouette: the convex hull of its projected top and
     // bottom outlines. Exact for convex parts; for concave ones it also fills
     // gaps one could see through sideways (the top row, which `w` uses, is
@@ -596,11 +598,8 @@ pub(crate) fn render_side(
         convex_hull(points, poly);
         raster.clear();
         raster.add(poly, true);
-        raster.fill(width, height, cov_a);
-        composite(
-            albedo,
-            dirty,
-            width,
+        canvas.paint(
+            raster,
             cov_a,
             f32::from(s.part.gray().max(sc.min_part_gray)),
         );
@@ -637,9 +636,8 @@ pub(crate) fn render_side(
         },
         poly,
     );
-    raster.fill(width, height, cov_a);
-    composite(albedo, dirty, width, cov_a, f32::from(sc.gripper_gray));
-    finish(albedo, width, height, sigma, rng, |_| None)
+    canvas.paint(raster, cov_a, f32::from(sc.gripper_gray));
+    finish(&canvas.albedo, width, height, sigma, rng, |_| None)
 }
 
 #[cfg(test)]

@@ -42,6 +42,17 @@ fn centroid_moment(ring: &[P2]) -> P2 {
     [mx / 6.0, my / 6.0]
 }
 
+/// Length of a closed ring, mm.
+fn ring_length(ring: &[P2]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| {
+            let (p, q) = (ring[i], ring[(i + 1) % n]);
+            (q[0] - p[0]).hypot(q[1] - p[1])
+        })
+        .sum()
+}
+
 fn orient(p: P2, q: P2, r: P2) -> f64 {
     (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
 }
@@ -235,30 +246,13 @@ impl Outline {
 
     /// Total boundary length (outer plus holes), mm.
     pub fn perimeter(&self) -> f64 {
-        self.contours()
-            .map(|r| {
-                let n = r.len();
-                (0..n)
-                    .map(|i| {
-                        let (p, q) = (r[i], r[(i + 1) % n]);
-                        (q[0] - p[0]).hypot(q[1] - p[1])
-                    })
-                    .sum::<f64>()
-            })
-            .sum()
+        self.contours().map(ring_length).sum()
     }
 
     /// Length of the outer contour only, mm (what a hole-filled blob's
     /// perimeter measures).
     pub fn outer_perimeter(&self) -> f64 {
-        let r = &self.outer;
-        let n = r.len();
-        (0..n)
-            .map(|i| {
-                let (p, q) = (r[i], r[(i + 1) % n]);
-                (q[0] - p[0]).hypot(q[1] - p[1])
-            })
-            .sum()
+        ring_length(&self.outer)
     }
 
     /// Compactness p²/(4πA) of the hole-filled outline (thesis Eq. 43; 1 for

@@ -34,7 +34,7 @@
 //!      jaws stopped on something, [`GripOutcome::Empty`] when they closed
 //!      fully.
 //!
-//! A camera over a hypothetical frame-grabber SDK looks like this:
+//! **A camera** over a hypothetical frame-grabber SDK looks like this:
 //!
 //! ```
 //! use std::time::Duration;
@@ -84,11 +84,80 @@
 //! # Ok::<(), GrabberError>(())
 //! ```
 //!
-//! The [`line`](mod@line) module is a complete worked example for an arm: a driver
-//! for a controller that speaks text lines over any `Read + Write` (a
-//! serial port, a TCP socket), with its protocol, error mapping and tests
-//! against a controller thread. `vgr-sim` implements all three traits for
-//! the simulated cell.
+//! **An arm**: the [`line`](mod@line) module is the complete worked example: a
+//! driver ([`line::LineArm`]) for a controller that speaks text lines over
+//! any `Read + Write` (a serial port, a TCP socket), with its protocol, the
+//! mapping of its replies onto [`ErrorKind`], and a test
+//! (`vgr-hal/tests/line_arm.rs`) that drives it over a loopback TCP socket
+//! against a small controller thread which rejects malformed and
+//! out-of-range commands. Start from it when your controller takes text
+//! commands; for a vendor SDK keep its shape (refuse non-finite targets
+//! before sending, convert units at the boundary, map every failure to a
+//! kind).
+//!
+//! **A gripper**: a parallel-jaw gripper usually has a close command and a
+//! jaw-width reading; `close` reports what the width says.
+//!
+//! ```
+//! use vgr_hal::{ErrorKind, ErrorType, GripOutcome, Gripper};
+//!
+//! #[derive(Debug, thiserror::Error)]
+//! #[error("gripper did not finish within its timeout")]
+//! struct Stalled;
+//!
+//! impl vgr_hal::Error for Stalled {
+//!     fn kind(&self) -> ErrorKind {
+//!         ErrorKind::Timeout
+//!     }
+//! }
+//!
+//! /// Stands in for a gripper on a digital output with a width encoder.
+//! struct Jaws { width_mm: f64, part_mm: Option<f64> }
+//!
+//! /// Fully closed jaws read this wide, mm.
+//! const CLOSED_MM: f64 = 2.0;
+//! /// Fully open jaws read this wide, mm.
+//! const OPEN_MM: f64 = 90.0;
+//!
+//! impl ErrorType for Jaws {
+//!     type Error = Stalled;
+//! }
+//!
+//! impl Gripper for Jaws {
+//!     fn open(&mut self) -> Result<(), Stalled> {
+//!         // Real driver: set the output, wait for the width to settle.
+//!         self.width_mm = OPEN_MM;
+//!         Ok(())
+//!     }
+//!     fn close(&mut self) -> Result<GripOutcome, Stalled> {
+//!         // Real driver: set the output, wait, read the encoder.
+//!         self.width_mm = self.part_mm.unwrap_or(CLOSED_MM);
+//!         Ok(if self.width_mm > CLOSED_MM + 0.5 {
+//!             GripOutcome::Holding { width_mm: self.width_mm }
+//!         } else {
+//!             GripOutcome::Empty
+//!         })
+//!     }
+//! }
+//!
+//! let mut jaws = Jaws { width_mm: OPEN_MM, part_mm: Some(70.0) };
+//! assert_eq!(jaws.close()?, GripOutcome::Holding { width_mm: 70.0 });
+//! jaws.open()?;
+//! jaws.part_mm = None;
+//! assert_eq!(jaws.close()?, GripOutcome::Empty);
+//! # Ok::<(), Stalled>(())
+//! ```
+//!
+//! # Handing the devices to vgr
+//!
+//! The sorting cell of the root `vgr` crate is generic over one
+//! [`Camera`] looking down from the tool (eye-in-hand), a second
+//! [`Camera`] fixed beside the work area looking along world `+x` (it
+//! measures the gripper-to-part gap `w`), an [`Arm`] and a [`Gripper`]; it
+//! takes them by value, so pass `&mut device` (blanket impls below) to keep
+//! using them afterwards, or `Box<dyn Camera<Error = E>>` to choose at run
+//! time. `vgr-sim` implements all four for the simulated cell, which is
+//! what every vgr example and test runs on.
 
 pub mod line;
 

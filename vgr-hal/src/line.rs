@@ -114,6 +114,12 @@ impl crate::Error for LineArmError {
 /// stream. Set timeouts on the stream itself (e.g.
 /// `TcpStream::set_read_timeout`); a read that times out becomes
 /// [`ErrorKind::Timeout`].
+///
+/// After a timeout (or an I/O or protocol error) the controller may still
+/// answer the abandoned command later, and that late reply would be read as
+/// the answer to the next one: treat such errors as losing the link, stop
+/// the arm and reconnect (or drain the stream) before commanding it again.
+/// A [`LineArmError::Rejected`] reply leaves the link in step.
 #[derive(Debug)]
 pub struct LineArm<T: Read + Write> {
     stream: BufReader<T>,

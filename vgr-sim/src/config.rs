@@ -327,7 +327,8 @@ pub struct Occlusion {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Nudge {
-    /// After which move (counting `move_to` calls from 1).
+    /// After which move (counting `move_to` calls from 1, refused ones
+    /// included).
     pub at_move: u64,
     /// Displacement, mm.
     pub dx: f64,
@@ -366,14 +367,19 @@ pub struct Faults {
     pub eye: CameraFaults,
     /// Side camera faults.
     pub side: CameraFaults,
-    /// From this eye capture on, every part on the table is gone.
+    /// At this eye capture (or the first delivered one after it, if it is
+    /// dropped) every part then on the table is gone; parts placed later
+    /// stay visible.
     pub vanish_at_eye_capture: Option<u64>,
     /// An occluder in the eye-in-hand view.
     pub occlusion: Option<Occlusion>,
-    /// This `move_to` call (counting from 1) fails with a `Fault` and the
-    /// arm does not move; later moves work again.
+    /// This `move_to` call (counting from 1, refused ones included) fails
+    /// with a `Fault` and the arm does not move; later moves work again. A
+    /// target outside the workspace is refused with `OutOfWorkspace` first,
+    /// and then no fault fires.
     pub arm_fault_at_move: Option<u64>,
-    /// Push the part(s) on the table after a given move.
+    /// Push the part(s) on the table after a given move (only if that move
+    /// succeeds).
     pub nudge: Option<Nudge>,
 }
 

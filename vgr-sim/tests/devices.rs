@@ -538,3 +538,56 @@ fn random_drops_and_bursts_happen_at_their_rates_and_repeat_with_the_seed() {
     );
     assert_ne!(a, run(12, false));
 }
+
+#[test]
+fn fault_and_nudge_moves_count_refused_calls_and_need_the_move_to_happen() {
+    let mut cfg = SimConfig::ideal();
+    cfg.faults.arm_fault_at_move = Some(2);
+    cfg.faults.nudge = Some(Nudge {
+        at_move: 2,
+        dx: 5.0,
+        dy: 0.0,
+        dtheta: 0.0,
+    });
+    let cell = SimCell::new(cfg, 4).unwrap();
+    let id = cell
+        .place_part(LibraryPart::Plug.part(), PartPose::new(0.0, 0.0, 0.0))
+        .unwrap();
+    let mut arm = cell.arm();
+    // Move 1 is refused, but counts: move 2 is the faulty one.
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 999.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::OutOfWorkspace);
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 150.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Fault);
+    // The faulted move did not happen, so neither did the nudge.
+    assert_eq!(cell.part(id).unwrap().pose, PartPose::new(0.0, 0.0, 0.0));
+    assert_eq!(cell.moves(), 2);
+    arm.move_to(WorldPose::new(0.0, 0.0, 150.0, 0.0)).unwrap();
+    assert_eq!(cell.part(id).unwrap().pose, PartPose::new(0.0, 0.0, 0.0));
+}
+
+#[test]
+fn a_vanish_at_a_dropped_capture_takes_effect_at_the_next_delivered_one() {
+    let mut cfg = SimConfig::ideal();
+    cfg.faults.vanish_at_eye_capture = Some(2);
+    cfg.faults.eye.dropped = vec![2];
+    let cell = SimCell::new(cfg, 4).unwrap();
+    cell.place_part(LibraryPart::GoodCup.part(), PartPose::new(0.0, 0.0, 0.0))
+        .unwrap();
+    let mut eye = cell.eye_camera();
+    eye.capture().unwrap();
+    assert_eq!(cell.parts_on_table().len(), 1);
+    assert!(eye.capture().is_err());
+    assert_eq!(cell.parts_on_table().len(), 1, "nothing delivered yet");
+    eye.capture().unwrap();
+    assert!(cell.parts_on_table().is_empty());
+    // A part placed afterwards stays.
+    cell.place_part(LibraryPart::Plug.part(), PartPose::new(50.0, 0.0, 0.0))
+        .unwrap();
+    eye.capture().unwrap();
+    assert_eq!(cell.parts_on_table().len(), 1);
+}

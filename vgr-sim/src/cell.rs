@@ -427,3 +427,28 @@ impl Gripper for SimGripper {
         Ok(report.outcome)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SimConfig;
+
+    #[test]
+    fn a_poisoned_world_still_serves_every_device() {
+        let cell = SimCell::new(SimConfig::ideal(), 1).unwrap();
+        let world = cell.world.clone();
+        let panicked = std::thread::spawn(move || {
+            let _guard = world.lock().unwrap();
+            panic!("a panic while the world is locked");
+        })
+        .join();
+        assert!(panicked.is_err() && cell.world.is_poisoned());
+        let target = WorldPose::new(10.0, 0.0, 150.0, 0.0);
+        cell.arm().move_to(target).unwrap();
+        assert_eq!(cell.arm().pose().unwrap(), target);
+        assert_eq!(cell.eye_camera().capture().unwrap().sequence, 1);
+        assert_eq!(cell.side_camera().capture().unwrap().sequence, 1);
+        assert_eq!(cell.gripper().close().unwrap(), GripOutcome::Empty);
+        assert!(cell.time() > Duration::ZERO);
+    }
+}

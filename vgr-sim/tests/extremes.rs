@@ -166,3 +166,27 @@ fn an_absurd_image_size_is_refused_not_allocated() {
     let frame = cell.eye_camera().capture().unwrap();
     assert_eq!(frame.image.dimensions(), (MAX_IMAGE_SIDE, 2));
 }
+
+#[test]
+fn an_arm_error_that_sends_the_tool_to_infinity_does_not_panic() {
+    let mut cfg = SimConfig::default();
+    cfg.arm.scale = [f64::MAX, f64::MAX, f64::MAX];
+    cfg.arm.offset.dtheta = f64::MAX;
+    cfg.arm.noise_mm = f64::MAX;
+    cfg.arm.noise_rad = f64::MAX;
+    let cell = SimCell::new(cfg, 6).unwrap();
+    cell.place_part(
+        LibraryPart::BackingPlate.part(),
+        PartPose::new(0.0, 0.0, 0.0),
+    )
+    .unwrap();
+    let (mut arm, mut gripper) = (cell.arm(), cell.gripper());
+    for z in [150.0, 2.0] {
+        arm.move_to(WorldPose::new(10.0, -10.0, z, 0.1)).unwrap();
+        let _ = cell.eye_camera().capture().unwrap();
+        let _ = cell.side_camera().capture().unwrap();
+        let _ = gripper.close().unwrap();
+        let _ = cell.true_eye_camera_pose();
+        gripper.open().unwrap();
+    }
+}

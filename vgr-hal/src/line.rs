@@ -142,7 +142,15 @@ impl<T: Read + Write> LineArm<T> {
 
     /// Sends one command line and returns the reply line (without its
     /// newline), having turned `ERR` replies into [`LineArmError::Rejected`].
+    /// A command containing a line break (which would send two commands and
+    /// put the replies out of step) is refused with
+    /// [`LineArmError::Protocol`] and nothing is sent.
     pub fn transact(&mut self, command: &str) -> Result<&str, LineArmError> {
+        if command.contains(['\n', '\r']) {
+            return Err(LineArmError::Protocol(format!(
+                "command contains a line break: {command:?}"
+            )));
+        }
         let out = self.stream.get_mut();
         out.write_all(command.as_bytes())?;
         out.write_all(b"\n")?;

@@ -364,3 +364,13 @@ fn a_too_long_reply_is_refused_and_the_next_reply_is_read_in_step() {
     // The rest of the long line was discarded: the MOVE gets its own OK.
     arm.move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0)).unwrap();
 }
+
+#[test]
+fn a_command_with_a_line_break_is_refused_before_anything_is_sent() {
+    let mut arm = scripted(b"OK\nOK\n");
+    for bad in ["MOVE 1 2 3 4\nMOVE 5 6 7 8", "WHERE\r"] {
+        let e = arm.transact(bad).unwrap_err();
+        assert!(matches!(e, LineArmError::Protocol(_)), "{e:?}");
+    }
+    assert!(arm.into_inner().sent.is_empty());
+}

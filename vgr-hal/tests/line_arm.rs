@@ -374,3 +374,25 @@ fn a_command_with_a_line_break_is_refused_before_anything_is_sent() {
     }
     assert!(arm.into_inner().sent.is_empty());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Whatever bytes the controller sends back, the driver returns a value
+    /// or a typed error, and only a reply line reading `OK` lets a MOVE succeed.
+    #[test]
+    fn any_reply_bytes_give_a_result_not_a_panic(
+        prefix in prop::sample::select(vec!["", "OK\n", "OK \r\n", "POS 1 2 3 4\n", "ERR RANGE x\n", "ERR\n"]),
+        tail in prop::collection::vec(any::<u8>(), 0..400),
+    ) {
+        let mut replies = prefix.as_bytes().to_vec();
+        replies.extend(tail);
+        let mut arm = scripted(&replies);
+        let first_line = replies.split(|&b| b == b'\n').next().unwrap_or(&[]);
+        let is_ok_line = replies.contains(&b'\n') && String::from_utf8_lossy(first_line).trim_end() == "OK";
+        let moved = arm.move_to(WorldPose::new(1.0, 2.0, 3.0, 0.0));
+        prop_assert_eq!(moved.is_ok(), is_ok_line, "{:?}", moved);
+        let _ = arm.pose();
+        let _ = arm.pose();
+    }
+}

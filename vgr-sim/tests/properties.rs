@@ -7,7 +7,8 @@
 use proptest::prelude::*;
 use vgr_hal::{Arm, Camera, Error as _, ErrorKind, GripOutcome, Gripper, WorldPose};
 use vgr_sim::{
-    LibraryPart, Outline, Part, PartClass, PartLocation, PartPose, SimCell, SimConfig, SimError,
+    CameraFaults, Faults, LibraryPart, Nudge, Occlusion, Outline, Part, PartClass, PartLocation,
+    PartPose, SimCell, SimConfig, SimError,
 };
 
 fn coord() -> impl Strategy<Value = f64> {
@@ -163,6 +164,99 @@ proptest! {
         }
         if let Ok(cell) = SimCell::new(cfg, 5) {
             prop_assert!(cell.eye_camera().capture().is_ok() || which == 7);
+        }
+    }
+}
+
+fn knob() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => 0.0f64..1.0,
+        1 => -1.0f64..0.0,
+        1 => 1.0f64..100.0,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    #[test]
+    fn outlines_with_random_holes_are_valid_or_a_typed_error(
+        hole_pts in prop::collection::vec(
+            prop::collection::vec((-30.0f64..30.0, -30.0f64..30.0), 0..6), 0..3),
+    ) {
+        let outer = LibraryPart::SquareBlock.part().outline().outer().to_vec();
+        let outer_area = Outline::polygon(outer.clone()).unwrap().area();
+        let holes: Vec<Vec<[f64; 2]>> = hole_pts
+            .iter()
+            .map(|h| h.iter().map(|&(x, y)| [x, y]).collect())
+            .collect();
+        match Outline::new(outer, holes.clone()) {
+            Ok(o) => {
+                prop_assert_eq!(o.holes().len(), holes.len());
+                prop_assert!(o.area() > 0.0 && o.area() < outer_area + 1e-9);
+                let c = o.centroid();
+                prop_assert!(c[0].is_finite() && c[1].is_finite());
+                // Every hole lies strictly inside the 40 mm square.
+                for h in o.holes() {
+                    prop_assert!(h.iter().all(|p| p[0].abs() < 20.0 && p[1].abs() < 20.0));
+                }
+            }
+            Err(e) => {
+                let typed = matches!(e, SimError::InvalidOutline(_));
+                prop_assert!(typed, "{}", e);
+            }
+        }
+    }
+
+    #[test]
+    fn any_fault_knobs_are_refused_or_run_without_panic(
+        drop_p in knob(), burst_p in knob(), burst_sigma in knob(),
+        dropped in prop::collection::vec(0u64..6, 0..3),
+        vanish in prop::option::of(0u64..5),
+        fault_at in prop::option::of(0u64..5),
+        rect in prop::array::uniform4(prop_oneof![-100.0f64..800.0, Just(f64::NAN)]),
+        nudge in prop::option::of((0u64..5, -50.0f64..50.0, knob())),
+    ) {
+        let cell = SimCell::new(SimConfig::default(), 8).unwrap();
+        cell.place_part(LibraryPart::Plug.part(), PartPose::new(0.0, 0.0, 0.0)).unwrap();
+        let faults = Faults {
+            eye: CameraFaults { dropped, drop_probability: drop_p, burst_probability: burst_p, burst_sigma, ..Default::default() },
+            side: CameraFaults { drop_probability: drop_p, ..Default::default() },
+            vanish_at_eye_capture: vanish,
+            occlusion: Some(Occlusion { from_capture: 1, rect, gray: 7 }),
+            arm_fault_at_move: fault_at,
+            nudge: nudge.map(|(at_move, dx, dtheta)| Nudge { at_move, dx, dy: 0.0, dtheta }),
+        };
+        let valid = (0.0..=1.0).contains(&drop_p) && (0.0..=1.0).contains(&burst_p)
+            && burst_sigma.is_finite() && burst_sigma >= 0.0
+            && rect.iter().all(|v| v.is_finite())
+            && nudge.is_none_or(|(_, _, t)| t.is_finite());
+        match cell.set_faults(faults) {
+            Ok(()) => {
+                prop_assert!(valid);
+                let (mut eye, mut side, mut arm) = (cell.eye_camera(), cell.side_camera(), cell.arm());
+                for k in 1..=4u64 {
+                    match eye.capture() {
+                        Ok(f) => prop_assert_eq!(f.sequence, k),
+                        Err(e) => prop_assert_eq!(e.kind(), ErrorKind::Timeout),
+                    }
+                    let _ = side.capture();
+                    match arm.move_to(WorldPose::new(0.0, 0.0, 150.0, 0.0)) {
+                        Ok(()) => prop_assert!(fault_at != Some(k)),
+                        Err(e) => {
+                            prop_assert_eq!(fault_at, Some(k));
+                            prop_assert_eq!(e.kind(), ErrorKind::Fault);
+                        }
+                    }
+                }
+            }
+            Err(e) => {
+                prop_assert!(!valid, "{}", e);
+                let typed = matches!(e, SimError::InvalidConfig { .. } | SimError::NotFinite { .. });
+                prop_assert!(typed, "{}", e);
+            }
         }
     }
 }

@@ -40,6 +40,10 @@ fn clock(seconds: f64) -> Duration {
 /// A simulated vision-guided robot cell: table, parts, bins, an eye-in-hand
 /// camera, a side camera, a 4-DOF arm and a parallel-jaw gripper.
 ///
+/// Cloning a `SimCell` (or a device handle) gives another handle to the
+/// *same* world, not an independent copy: build a second cell from the same
+/// configuration and seed to replay a run.
+///
 /// ```
 /// use vgr_hal::{Arm, Camera, Gripper, WorldPose};
 /// use vgr_sim::{LibraryPart, PartPose, SimCell, SimConfig};

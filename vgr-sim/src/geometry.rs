@@ -345,6 +345,24 @@ impl Rigid2 {
     }
 }
 
+/// The corners of a rectangle centred on `centre` with half sizes `half`
+/// along the unit direction `d` and across it, counter-clockwise.
+pub(crate) fn oriented_rect(centre: P2, d: P2, half: [f64; 2]) -> [P2; 4] {
+    let e = [-d[1], d[0]];
+    let corner = |sa: f64, sb: f64| {
+        [
+            centre[0] + sa * half[0] * d[0] + sb * half[1] * e[0],
+            centre[1] + sa * half[0] * d[1] + sb * half[1] * e[1],
+        ]
+    };
+    [
+        corner(-1.0, -1.0),
+        corner(1.0, -1.0),
+        corner(1.0, 1.0),
+        corner(-1.0, 1.0),
+    ]
+}
+
 /// A crossing of a line with a contour edge.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Crossing {

@@ -25,7 +25,7 @@
 
 use vgr_hal::GripOutcome;
 
-use crate::geometry::{Crossing, line_crossings, rect_overlaps};
+use crate::geometry::{Crossing, line_crossings, oriented_rect, rect_overlaps};
 use crate::world::{Grip, PartId, PartLocation, PartPose, World};
 
 /// Why a grasp ended the way it did.
@@ -99,7 +99,6 @@ impl World {
         }
         let tool = self.arm.truth;
         let d = [tool.theta.cos(), tool.theta.sin()];
-        let e = [-d[1], d[0]];
         let origin = [tool.x, tool.y];
         let half = self.opening / 2.0;
         let empty = |reason, part, contacts| GraspReport {
@@ -120,19 +119,11 @@ impl World {
             .collect();
         // 1. Fingers (or the body above them) landing on a part.
         let footprint = |along: f64, half: [f64; 2]| {
-            let centre = [origin[0] + along * d[0], origin[1] + along * d[1]];
-            let corner = |sa: f64, sb: f64| {
-                [
-                    centre[0] + sa * half[0] * d[0] + sb * half[1] * e[0],
-                    centre[1] + sa * half[0] * d[1] + sb * half[1] * e[1],
-                ]
-            };
-            [
-                corner(-1.0, -1.0),
-                corner(1.0, -1.0),
-                corner(1.0, 1.0),
-                corner(-1.0, 1.0),
-            ]
+            oriented_rect(
+                [origin[0] + along * d[0], origin[1] + along * d[1]],
+                d,
+                half,
+            )
         };
         let finger_half = [g.finger_depth / 2.0, g.finger_width / 2.0];
         let fingers =

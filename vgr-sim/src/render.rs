@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
 
 use crate::config::{Occlusion, SimConfig};
-use crate::geometry::{P2, Rigid2};
+use crate::geometry::{P2, Rigid2, oriented_rect};
 use crate::raster::{Coverage, Rasterizer};
 use crate::world::{PartLocation, PartState};
 
@@ -523,20 +523,12 @@ struct BoxShape {
 }
 
 fn add_box(raster: &mut Rasterizer, view: &dyn View, b: &BoxShape, hull: &mut Vec<[f32; 2]>) {
-    let e = [-b.d[1], b.d[0]];
     let mut pts = [[0.0f32; 2]; 8];
-    let mut k = 0;
-    for sa in [-1.0, 1.0] {
-        for sb in [-1.0, 1.0] {
-            for z in b.z {
-                let x = b.centre[0] + sa * b.half[0] * b.d[0] + sb * b.half[1] * e[0];
-                let y = b.centre[1] + sa * b.half[0] * b.d[1] + sb * b.half[1] * e[1];
-                match view.project([x, y, z]) {
-                    Some(p) => pts[k] = p,
-                    None => return,
-                }
-                k += 1;
-            }
+    let corners = oriented_rect(b.centre, b.d, b.half);
+    for (k, (c, z)) in corners.iter().flat_map(|c| b.z.map(|z| (c, z))).enumerate() {
+        match view.project([c[0], c[1], z]) {
+            Some(p) => pts[k] = p,
+            None => return,
         }
     }
     convex_hull(&mut pts, hull);

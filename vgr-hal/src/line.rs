@@ -114,6 +114,12 @@ impl crate::Error for LineArmError {
 /// stream. Set timeouts on the stream itself (e.g.
 /// `TcpStream::set_read_timeout`); a read that times out becomes
 /// [`ErrorKind::Timeout`].
+///
+/// After a timeout (or an I/O or protocol error) the controller may still
+/// answer the abandoned command later, and that late reply would be read as
+/// the answer to the next one: treat such errors as losing the link, stop
+/// the arm and reconnect (or drain the stream) before commanding it again.
+/// A [`LineArmError::Rejected`] reply leaves the link in step.
 #[derive(Debug)]
 pub struct LineArm<T: Read + Write> {
     stream: BufReader<T>,
@@ -136,7 +142,15 @@ impl<T: Read + Write> LineArm<T> {
 
     /// Sends one command line and returns the reply line (without its
     /// newline), having turned `ERR` replies into [`LineArmError::Rejected`].
+    /// A command containing a line break (which would send two commands and
+    /// put the replies out of step) is refused with
+    /// [`LineArmError::Protocol`] and nothing is sent.
     pub fn transact(&mut self, command: &str) -> Result<&str, LineArmError> {
+        if command.contains(['\n', '\r']) {
+            return Err(LineArmError::Protocol(format!(
+                "command contains a line break: {command:?}"
+            )));
+        }
         let out = self.stream.get_mut();
         out.write_all(command.as_bytes())?;
         out.write_all(b"\n")?;
@@ -149,14 +163,25 @@ impl<T: Read + Write> LineArm<T> {
             return Err(LineArmError::Disconnected);
         }
         if !self.line.ends_with('\n') {
-            return Err(if n as u64 >= MAX_LINE {
-                LineArmError::Protocol(format!("reply longer than {MAX_LINE} bytes"))
-            } else {
-                LineArmError::Disconnected
-            });
+            if n as u64 >= MAX_LINE {
+                // Drop the rest of the over-long line so the next command
+                // reads its own reply, not this line's tail. A failure here
+                // (a timeout mid-line) leaves the link out of step anyway.
+                let _ = self.stream.skip_until(b'\n');
+                return Err(LineArmError::Protocol(format!(
+                    "reply longer than {MAX_LINE} bytes"
+                )));
+            }
+            return Err(LineArmError::Disconnected);
         }
         let reply = self.line.trim_end();
-        if let Some(rest) = reply.strip_prefix("ERR") {
+        // `ERR` alone or `ERR <CODE> ...`; "ERRATIC" is no error reply.
+        let err = if reply == "ERR" {
+            Some("")
+        } else {
+            reply.strip_prefix("ERR ")
+        };
+        if let Some(rest) = err {
             let rest = rest.trim_start();
             let (code, message) = rest.split_once(' ').unwrap_or((rest, ""));
             if code.is_empty() {

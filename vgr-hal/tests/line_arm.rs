@@ -297,3 +297,102 @@ proptest! {
         let _ = parse_pose(&s);
     }
 }
+
+/// Canned controller replies in, commands out.
+struct Scripted {
+    replies: std::io::Cursor<Vec<u8>>,
+    sent: Vec<u8>,
+}
+
+impl Read for Scripted {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.replies.read(buf)
+    }
+}
+
+impl Write for Scripted {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.sent.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+fn scripted(replies: &[u8]) -> LineArm<Scripted> {
+    LineArm::new(Scripted {
+        replies: std::io::Cursor::new(replies.to_vec()),
+        sent: Vec::new(),
+    })
+}
+
+#[test]
+fn only_err_followed_by_a_space_or_nothing_is_an_error_reply() {
+    let mut arm = scripted(b"ERRATIC\nERR\nERR RANGE too far\nERR  FAULT two spaces\n");
+    // "ERRATIC" is not an ERR reply: it is simply not the OK a MOVE expects.
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert!(
+        matches!(&e, LineArmError::Protocol(m) if m.contains("ERRATIC")),
+        "{e:?}"
+    );
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert!(matches!(e, LineArmError::Protocol(_)), "{e:?}");
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::OutOfWorkspace);
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Fault, "{e:?}");
+}
+
+#[test]
+fn a_too_long_reply_is_refused_and_the_next_reply_is_read_in_step() {
+    let mut replies = b"POS ".to_vec();
+    replies.extend(std::iter::repeat_n(
+        b'1',
+        2 * vgr_hal::line::MAX_LINE as usize,
+    ));
+    replies.extend_from_slice(b"\nOK\n");
+    let mut arm = scripted(&replies);
+    assert!(matches!(arm.pose(), Err(LineArmError::Protocol(_))));
+    // The rest of the long line was discarded: the MOVE gets its own OK.
+    arm.move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0)).unwrap();
+}
+
+#[test]
+fn a_command_with_a_line_break_is_refused_before_anything_is_sent() {
+    let mut arm = scripted(b"OK\nOK\n");
+    for bad in ["MOVE 1 2 3 4\nMOVE 5 6 7 8", "WHERE\r"] {
+        let e = arm.transact(bad).unwrap_err();
+        assert!(matches!(e, LineArmError::Protocol(_)), "{e:?}");
+    }
+    assert!(arm.into_inner().sent.is_empty());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Whatever bytes the controller sends back, the driver returns a value
+    /// or a typed error, and only a reply line reading `OK` lets a MOVE succeed.
+    #[test]
+    fn any_reply_bytes_give_a_result_not_a_panic(
+        prefix in prop::sample::select(vec!["", "OK\n", "OK \r\n", "POS 1 2 3 4\n", "ERR RANGE x\n", "ERR\n"]),
+        tail in prop::collection::vec(any::<u8>(), 0..400),
+    ) {
+        let mut replies = prefix.as_bytes().to_vec();
+        replies.extend(tail);
+        let mut arm = scripted(&replies);
+        let first_line = replies.split(|&b| b == b'\n').next().unwrap_or(&[]);
+        let is_ok_line = replies.contains(&b'\n') && String::from_utf8_lossy(first_line).trim_end() == "OK";
+        let moved = arm.move_to(WorldPose::new(1.0, 2.0, 3.0, 0.0));
+        prop_assert_eq!(moved.is_ok(), is_ok_line, "{:?}", moved);
+        let _ = arm.pose();
+        let _ = arm.pose();
+    }
+}

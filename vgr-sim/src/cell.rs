@@ -29,8 +29,20 @@ fn lock(world: &Shared) -> MutexGuard<'_, World> {
     world.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The simulated clock as a `Duration`. The clock only ever adds finite,
+/// non-negative step times, but huge ones (a valid `1e300` s per frame) can
+/// exceed what a `Duration` holds or sum to infinity: saturate rather than
+/// let `Duration::from_secs_f64` panic.
+fn clock(seconds: f64) -> Duration {
+    Duration::try_from_secs_f64(seconds).unwrap_or(Duration::MAX)
+}
+
 /// A simulated vision-guided robot cell: table, parts, bins, an eye-in-hand
 /// camera, a side camera, a 4-DOF arm and a parallel-jaw gripper.
+///
+/// Cloning a `SimCell` (or a device handle) gives another handle to the
+/// *same* world, not an independent copy: build a second cell from the same
+/// configuration and seed to replay a run.
 ///
 /// ```
 /// use vgr_hal::{Arm, Camera, Gripper, WorldPose};
@@ -237,9 +249,10 @@ impl SimCell {
         self.lock().last_grasp
     }
 
-    /// Simulated time since the cell started.
+    /// Simulated time since the cell started (saturating at
+    /// `Duration::MAX` for absurdly long step times).
     pub fn time(&self) -> Duration {
-        Duration::from_secs_f64(self.lock().time)
+        clock(self.lock().time)
     }
 
     /// `move_to` calls so far.
@@ -339,7 +352,7 @@ impl Camera for SimCamera {
         Ok(Frame {
             image,
             sequence,
-            timestamp: Some(Duration::from_secs_f64(w.time)),
+            timestamp: Some(clock(w.time)),
         })
     }
 }
@@ -416,5 +429,30 @@ impl Gripper for SimGripper {
         let report = w.close_jaws();
         w.last_grasp = Some(report);
         Ok(report.outcome)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SimConfig;
+
+    #[test]
+    fn a_poisoned_world_still_serves_every_device() {
+        let cell = SimCell::new(SimConfig::ideal(), 1).unwrap();
+        let world = cell.world.clone();
+        let panicked = std::thread::spawn(move || {
+            let _guard = world.lock().unwrap();
+            panic!("a panic while the world is locked");
+        })
+        .join();
+        assert!(panicked.is_err() && cell.world.is_poisoned());
+        let target = WorldPose::new(10.0, 0.0, 150.0, 0.0);
+        cell.arm().move_to(target).unwrap();
+        assert_eq!(cell.arm().pose().unwrap(), target);
+        assert_eq!(cell.eye_camera().capture().unwrap().sequence, 1);
+        assert_eq!(cell.side_camera().capture().unwrap().sequence, 1);
+        assert_eq!(cell.gripper().close().unwrap(), GripOutcome::Empty);
+        assert!(cell.time() > Duration::ZERO);
     }
 }

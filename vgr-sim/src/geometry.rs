@@ -42,6 +42,17 @@ fn centroid_moment(ring: &[P2]) -> P2 {
     [mx / 6.0, my / 6.0]
 }
 
+/// Length of a closed ring, mm.
+fn ring_length(ring: &[P2]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| {
+            let (p, q) = (ring[i], ring[(i + 1) % n]);
+            (q[0] - p[0]).hypot(q[1] - p[1])
+        })
+        .sum()
+}
+
 fn orient(p: P2, q: P2, r: P2) -> f64 {
     (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
 }
@@ -151,7 +162,8 @@ impl Outline {
     ///
     /// Errors with [`SimError::InvalidOutline`] for fewer than three distinct
     /// vertices, non-finite coordinates, zero area, self-intersecting
-    /// contours, holes outside the outer contour or touching it or each other.
+    /// contours, holes outside the outer contour or touching it or each other,
+    /// and coordinates so large that the area or centroid overflows.
     pub fn new(outer: Vec<P2>, holes: Vec<Vec<P2>>) -> Result<Outline, SimError> {
         let mut outer = clean_ring("outer contour", &outer)?;
         if ring_self_intersects(&outer) {
@@ -187,10 +199,24 @@ impl Outline {
             }
             cleaned.push(h);
         }
-        Ok(Outline {
+        let outline = Outline {
             outer,
             holes: cleaned,
-        })
+        };
+        // Coordinates near 1e154 pass the checks above but overflow the
+        // area, centroid or compactness sums to ∞ (and then NaN vertices
+        // after centring): refuse them here, where the numbers are made.
+        let c = outline.centroid();
+        if !(outline.area().is_finite()
+            && c[0].is_finite()
+            && c[1].is_finite()
+            && outline.compactness().is_finite())
+        {
+            return Err(SimError::InvalidOutline(
+                "coordinates too large: area or centroid overflows".into(),
+            ));
+        }
+        Ok(outline)
     }
 
     /// A simple polygon without holes.
@@ -220,30 +246,13 @@ impl Outline {
 
     /// Total boundary length (outer plus holes), mm.
     pub fn perimeter(&self) -> f64 {
-        self.contours()
-            .map(|r| {
-                let n = r.len();
-                (0..n)
-                    .map(|i| {
-                        let (p, q) = (r[i], r[(i + 1) % n]);
-                        (q[0] - p[0]).hypot(q[1] - p[1])
-                    })
-                    .sum::<f64>()
-            })
-            .sum()
+        self.contours().map(ring_length).sum()
     }
 
     /// Length of the outer contour only, mm (what a hole-filled blob's
     /// perimeter measures).
     pub fn outer_perimeter(&self) -> f64 {
-        let r = &self.outer;
-        let n = r.len();
-        (0..n)
-            .map(|i| {
-                let (p, q) = (r[i], r[(i + 1) % n]);
-                (q[0] - p[0]).hypot(q[1] - p[1])
-            })
-            .sum()
+        ring_length(&self.outer)
     }
 
     /// Compactness p²/(4πA) of the hole-filled outline (thesis Eq. 43; 1 for
@@ -334,6 +343,24 @@ impl Rigid2 {
             -self.sin * dx + self.cos * dy,
         ]
     }
+}
+
+/// The corners of a rectangle centred on `centre` with half sizes `half`
+/// along the unit direction `d` and across it, counter-clockwise.
+pub(crate) fn oriented_rect(centre: P2, d: P2, half: [f64; 2]) -> [P2; 4] {
+    let e = [-d[1], d[0]];
+    let corner = |sa: f64, sb: f64| {
+        [
+            centre[0] + sa * half[0] * d[0] + sb * half[1] * e[0],
+            centre[1] + sa * half[0] * d[1] + sb * half[1] * e[1],
+        ]
+    };
+    [
+        corner(-1.0, -1.0),
+        corner(1.0, -1.0),
+        corner(1.0, 1.0),
+        corner(-1.0, 1.0),
+    ]
 }
 
 /// A crossing of a line with a contour edge.

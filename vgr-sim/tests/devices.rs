@@ -215,6 +215,36 @@ fn fingers_coming_down_on_the_part_are_a_collision_and_nothing_is_held() {
 }
 
 #[test]
+fn the_gripper_body_cannot_pass_through_a_tall_part() {
+    // The 58 mm cup between 90 mm-open jaws clears both fingers, but with the
+    // fingertips at z the 45 mm fingers end (and the 70 mm-wide body starts)
+    // at z + 45: below the cup's top for z < 13, so the body sits on the cup.
+    let g = SimConfig::ideal().gripper;
+    let h = LibraryPart::GoodCup.part().height();
+    for (z, holds) in [(5.0, false), (12.0, false), (14.0, true), (25.0, true)] {
+        let (cell, id) = cup_cell();
+        cell.arm()
+            .move_to(WorldPose::new(20.0, -10.0, z, 0.0))
+            .unwrap();
+        let outcome = cell.gripper().close().unwrap();
+        assert_eq!(
+            outcome.is_holding(),
+            holds,
+            "z {z} (body bottom {}, cup top {h}): {:?}",
+            z + g.finger_length,
+            cell.last_grasp()
+        );
+        if !holds {
+            assert_eq!(
+                cell.last_grasp().unwrap().reason,
+                GraspReason::FingerCollision { part: id }
+            );
+            assert!(cell.held_part().is_none());
+        }
+    }
+}
+
+#[test]
 fn closing_above_the_part_or_beside_it_grips_nothing() {
     let (cell, _) = cup_cell();
     cell.arm()
@@ -452,4 +482,112 @@ fn a_nudge_moves_the_part_during_the_approach() {
         .move_to(WorldPose::new(-40.0, 0.0, 150.0, 0.0))
         .unwrap();
     assert_eq!(cell.part(id).unwrap().pose, p);
+}
+
+#[test]
+fn random_drops_and_bursts_happen_at_their_rates_and_repeat_with_the_seed() {
+    // Small frames: this test is about which captures fail, not pixels.
+    let mut cfg = SimConfig::ideal();
+    cfg.eye.camera.width = 16;
+    cfg.eye.camera.height = 12;
+    cfg.side.camera.width = 16;
+    cfg.side.camera.height = 12;
+    cfg.eye.noise_sigma = 0.0;
+    cfg.faults.eye = CameraFaults {
+        drop_probability: 0.25,
+        burst_probability: 0.5,
+        burst_sigma: 40.0,
+        ..Default::default()
+    };
+    let run = |seed: u64, side_too: bool| {
+        let cell = SimCell::new(cfg.clone(), seed).unwrap();
+        let (mut eye, mut side) = (cell.eye_camera(), cell.side_camera());
+        let mut pattern = Vec::new();
+        for _ in 0..400 {
+            pattern.push(match eye.capture() {
+                Err(e) => {
+                    assert_eq!(e.kind(), ErrorKind::Timeout);
+                    'd'
+                }
+                // Without sensor noise a plain table frame is flat: any
+                // spread is the burst.
+                Ok(f) if f.image.pixels().any(|p| p[0] != f.image.get_pixel(0, 0)[0]) => 'b',
+                Ok(_) => '.',
+            });
+            if side_too {
+                side.capture().unwrap();
+            }
+        }
+        pattern
+    };
+    let a = run(11, false);
+    let drops = a.iter().filter(|&&c| c == 'd').count();
+    let bursts = a.iter().filter(|&&c| c == 'b').count();
+    // 400 draws at p = 0.25: mean 100, σ ≈ 8.7; bursts among 300 delivered at 0.5.
+    assert!((70..=130).contains(&drops), "{drops} drops");
+    let delivered = 400 - drops;
+    assert!(
+        (bursts as f64 - delivered as f64 / 2.0).abs() < 0.15 * delivered as f64,
+        "{bursts} bursts of {delivered}"
+    );
+    assert_eq!(a, run(11, false), "same seed, same faults");
+    assert_eq!(
+        a,
+        run(11, true),
+        "the side camera draws from its own stream"
+    );
+    assert_ne!(a, run(12, false));
+}
+
+#[test]
+fn fault_and_nudge_moves_count_refused_calls_and_need_the_move_to_happen() {
+    let mut cfg = SimConfig::ideal();
+    cfg.faults.arm_fault_at_move = Some(2);
+    cfg.faults.nudge = Some(Nudge {
+        at_move: 2,
+        dx: 5.0,
+        dy: 0.0,
+        dtheta: 0.0,
+    });
+    let cell = SimCell::new(cfg, 4).unwrap();
+    let id = cell
+        .place_part(LibraryPart::Plug.part(), PartPose::new(0.0, 0.0, 0.0))
+        .unwrap();
+    let mut arm = cell.arm();
+    // Move 1 is refused, but counts: move 2 is the faulty one.
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 999.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::OutOfWorkspace);
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, 150.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Fault);
+    // The faulted move did not happen, so neither did the nudge.
+    assert_eq!(cell.part(id).unwrap().pose, PartPose::new(0.0, 0.0, 0.0));
+    assert_eq!(cell.moves(), 2);
+    arm.move_to(WorldPose::new(0.0, 0.0, 150.0, 0.0)).unwrap();
+    assert_eq!(cell.part(id).unwrap().pose, PartPose::new(0.0, 0.0, 0.0));
+}
+
+#[test]
+fn a_vanish_at_a_dropped_capture_takes_effect_at_the_next_delivered_one() {
+    let mut cfg = SimConfig::ideal();
+    cfg.faults.vanish_at_eye_capture = Some(2);
+    cfg.faults.eye.dropped = vec![2];
+    let cell = SimCell::new(cfg, 4).unwrap();
+    cell.place_part(LibraryPart::GoodCup.part(), PartPose::new(0.0, 0.0, 0.0))
+        .unwrap();
+    let mut eye = cell.eye_camera();
+    eye.capture().unwrap();
+    assert_eq!(cell.parts_on_table().len(), 1);
+    assert!(eye.capture().is_err());
+    assert_eq!(cell.parts_on_table().len(), 1, "nothing delivered yet");
+    eye.capture().unwrap();
+    assert!(cell.parts_on_table().is_empty());
+    // A part placed afterwards stays.
+    cell.place_part(LibraryPart::Plug.part(), PartPose::new(50.0, 0.0, 0.0))
+        .unwrap();
+    eye.capture().unwrap();
+    assert_eq!(cell.parts_on_table().len(), 1);
 }

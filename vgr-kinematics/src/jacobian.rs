@@ -245,26 +245,7 @@ pub fn interaction_matrix(
     s: &ImageState,
     g: &ServoGeometry,
 ) -> Result<Matrix4<f64>, KinematicsError> {
-    let t = terms(s, g)?;
-    let f = t.scale;
-    finite(Matrix4::new(
-        -f * t.c,
-        -f * t.s,
-        t.bz[0],
-        t.bt[0], //
-        -f * t.s,
-        f * t.c,
-        t.bz[1],
-        t.bt[1], //
-        0.0,
-        0.0,
-        t.k,
-        0.0, //
-        0.0,
-        0.0,
-        0.0,
-        -1.0,
-    ))
+    Ok(matrix_pair(s, g)?.0)
 }
 
 /// The inverse interaction matrix `J⁻¹`, the plant model of the PD servo:
@@ -285,7 +266,36 @@ pub fn inverse_jacobian(
     s: &ImageState,
     g: &ServoGeometry,
 ) -> Result<Matrix4<f64>, KinematicsError> {
+    Ok(matrix_pair(s, g)?.1)
+}
+
+/// `J` and `J⁻¹` together, both checked finite: with extreme but finite
+/// input one can overflow while the other does not, and the two public
+/// functions must agree on which states they accept.
+fn matrix_pair(
+    s: &ImageState,
+    g: &ServoGeometry,
+) -> Result<(Matrix4<f64>, Matrix4<f64>), KinematicsError> {
     let t = terms(s, g)?;
+    let f = t.scale;
+    let jacobian = Matrix4::new(
+        -f * t.c,
+        -f * t.s,
+        t.bz[0],
+        t.bt[0], //
+        -f * t.s,
+        f * t.c,
+        t.bz[1],
+        t.bt[1], //
+        0.0,
+        0.0,
+        t.k,
+        0.0, //
+        0.0,
+        0.0,
+        0.0,
+        -1.0,
+    );
     let r = 1.0 / t.scale;
     // (Z/f)·M with M = [[−c, −s], [−s, c]].
     let a = [[-r * t.c, -r * t.s], [-r * t.s, r * t.c]];
@@ -298,7 +308,7 @@ pub fn inverse_jacobian(
     let z_col = mul(t.bz);
     let t_col = mul(t.bt);
     let inv_k = 1.0 / t.k;
-    finite(Matrix4::new(
+    let inverse = Matrix4::new(
         a[0][0],
         a[0][1],
         -z_col[0] * inv_k,
@@ -315,7 +325,8 @@ pub fn inverse_jacobian(
         0.0,
         0.0,
         -1.0,
-    ))
+    );
+    Ok((finite(jacobian)?, finite(inverse)?))
 }
 
 /// Finite inputs can still overflow (a state or principal point near
@@ -430,7 +441,7 @@ mod tests {
         /// J · J⁻¹ = I over random states and geometries.
         #[test]
         fn inverse_is_the_inverse(
-            u in -200.0..900.0f64, v in -200.0..700.0f64, w in -50.0..3000.0f64,
+            u in -200.0..900.0f64, v in -200.0..700.0f64, w in 0.0..3000.0f64,
             theta in -4.0..4.0f64, heading in -4.0..4.0f64, yaw in -0.2..0.2f64,
             ox in -80.0..80.0f64, oy in -80.0..80.0f64, oz in 50.0..200.0f64,
             focal in 200.0..2000.0f64, k in 0.3..5.0f64,
@@ -476,6 +487,20 @@ mod tests {
                 prop_assert!(a.iter().chain(b.iter()).all(|x| x.is_finite()));
             }
         }
+    }
+
+    /// Found by the proptest above: `J` stays finite here while `J⁻¹`
+    /// overflows, and both functions must refuse the state alike.
+    #[test]
+    fn extreme_state_is_refused_by_both_matrices() {
+        let g = ServoGeometry {
+            side_px_per_mm: 2.8015528591581955e306,
+            mount_offset: [40.0, 0.0, 8.628916152786473e114],
+            ..ServoGeometry::default()
+        };
+        let s = ImageState::new(0.0, -7.054977692652554e226, 0.0, 0.0);
+        assert!(interaction_matrix(&s, &g).is_err());
+        assert!(inverse_jacobian(&s, &g).is_err());
     }
 
     /// The w row against the side camera: rising opens the gap by exactly

@@ -10,8 +10,9 @@
 use thiserror::Error;
 use vgr_hal::ErrorKind;
 
-/// Which device an [`Error::Hardware`] came from.
+/// A device of the cell; which one an [`Error::Hardware`] came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Device {
     /// The eye-in-hand camera.

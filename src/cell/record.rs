@@ -1,35 +1,12 @@
 //! What the cell did with a part: the typed outcome and the full record.
 
 use vgr_hal::ErrorKind;
+
+pub use crate::error::Device;
 use vgr_kinematics::WorldPose;
 
 use super::classify::Decision;
 use super::geometry::{GraspPose, Pixel};
-
-/// A device of the cell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Device {
-    /// The eye-in-hand camera.
-    EyeCamera,
-    /// The fixed side camera.
-    SideCamera,
-    /// The arm.
-    Arm,
-    /// The gripper.
-    Gripper,
-}
-
-impl std::fmt::Display for Device {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Device::EyeCamera => "eye camera",
-            Device::SideCamera => "side camera",
-            Device::Arm => "arm",
-            Device::Gripper => "gripper",
-        })
-    }
-}
 
 /// The step of the cycle something happened in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -3,12 +3,16 @@
 //! boundary image whose shell carries the surface-normal orientation.
 //!
 //! ```text
-//! cargo run --release --example vision -- IMAGE.png [--dark-on-light] [--out FILE.png] [--json]
-//!                                        [--level N] [--max-area N]
+//! cargo run --release --example vision -- IMAGE.png [--dark-on-light | --bright-on-dark]
+//!     [--allow-border] [--out FILE.png] [--json] [--level N] [--max-area N]
 //! ```
 //!
-//! Without `--level` the threshold is Otsu's; without `--max-area` any blob of
-//! at least 100 px can be the target (the largest wins).
+//! Without `--level` and `--max-area` the part is chosen as the grasp example
+//! chooses it: Otsu level, the polarity that makes most of the image border
+//! background (unless a polarity flag is given), and the largest blob of at
+//! least 100 px that does not touch the border (`--allow-border`: the largest
+//! of all). With `--level` or `--max-area`, `find_target` runs with exactly
+//! those settings (bright on dark unless `--dark-on-light`).
 
 use std::process::ExitCode;
 
@@ -21,13 +25,21 @@ use vgr_vision::{
     boundary_image, find_target,
 };
 
+#[path = "support/photo_target.rs"]
+mod photo_target;
+use photo_target::{auto_target, pick_target};
+
 struct Args {
     input: String,
     out: Option<String>,
     json: bool,
-    polarity: Polarity,
-    level: ThresholdLevel,
-    max_area: u64,
+    /// `None`: chosen from the image border.
+    polarity: Option<Polarity>,
+    allow_border: bool,
+    /// `None`: Otsu, with the automatic part choice.
+    level: Option<ThresholdLevel>,
+    /// `None`: any size, with the automatic part choice.
+    max_area: Option<u64>,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -36,9 +48,10 @@ fn parse_args() -> Result<Args, String> {
         input: String::new(),
         out: None,
         json: false,
-        polarity: Polarity::BrightOnDark,
-        level: ThresholdLevel::Otsu,
-        max_area: u64::MAX,
+        polarity: None,
+        allow_border: false,
+        level: None,
+        max_area: None,
     };
     let number = |flag: &str, v: Option<String>| -> Result<u64, String> {
         v.ok_or(format!("{flag} needs a value"))?
@@ -47,22 +60,24 @@ fn parse_args() -> Result<Args, String> {
     };
     while let Some(arg) = args.next() {
         match arg.as_str() {
-            "--dark-on-light" => parsed.polarity = Polarity::DarkOnBright,
+            "--dark-on-light" => parsed.polarity = Some(Polarity::DarkOnBright),
+            "--bright-on-dark" => parsed.polarity = Some(Polarity::BrightOnDark),
+            "--allow-border" => parsed.allow_border = true,
             "--json" => parsed.json = true,
             "--out" => parsed.out = Some(args.next().ok_or("--out needs a file name")?),
             "--level" => {
                 let level = number("--level", args.next())?;
                 let level = u8::try_from(level).map_err(|_| "--level must be 0..=255")?;
-                parsed.level = ThresholdLevel::Fixed(level);
+                parsed.level = Some(ThresholdLevel::Fixed(level));
             }
-            "--max-area" => parsed.max_area = number("--max-area", args.next())?,
+            "--max-area" => parsed.max_area = Some(number("--max-area", args.next())?),
             flag if flag.starts_with("--") => return Err(format!("unknown flag {flag}")),
             file if parsed.input.is_empty() => parsed.input = file.to_string(),
             extra => return Err(format!("unexpected argument {extra}")),
         }
     }
     if parsed.input.is_empty() {
-        return Err("usage: vision IMAGE.png [--dark-on-light] [--out FILE.png] [--json] [--level N] [--max-area N]".into());
+        return Err("usage: vision IMAGE.png [--dark-on-light | --bright-on-dark] [--allow-border] [--out FILE.png] [--json] [--level N] [--max-area N]".into());
     }
     Ok(parsed)
 }
@@ -93,16 +108,23 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let image = image::open(&args.input)
         .map_err(|e| format!("{}: {e}", args.input))?
         .to_luma8();
-    let config = TargetConfig {
-        polarity: args.polarity,
-        level: args.level,
-        filter: BlobFilter {
-            max_area: args.max_area,
-            ..BlobFilter::default()
-        },
-        ..TargetConfig::default()
+    let target = if args.level.is_none() && args.max_area.is_none() {
+        match args.polarity {
+            Some(p) => pick_target(&image, p, args.allow_border)?,
+            None => auto_target(&image, args.allow_border)?,
+        }
+    } else {
+        let config = TargetConfig {
+            polarity: args.polarity.unwrap_or(Polarity::BrightOnDark),
+            level: args.level.unwrap_or(ThresholdLevel::Otsu),
+            filter: BlobFilter {
+                max_area: args.max_area.unwrap_or(u64::MAX),
+                ..BlobFilter::default()
+            },
+            ..TargetConfig::default()
+        };
+        find_target(&image, &config)?
     };
-    let target = find_target(&image, &config)?;
     let mask = target.mask(&image)?;
     let shell = boundary_image(&mask, &ShellParams::default())?;
     let blob = &target.blob;

@@ -78,3 +78,8 @@ pub use error::GraspError;
 pub use gripper::{Gripper, MAX_GRIPPER_PX};
 pub use planner::{plan_exhaustive, plan_grasp};
 pub use report::{Grasp, LevelStats, PlanReport, Rejection, Rejections, Sample};
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -1,4 +1,4 @@
-//! Every real silhouette in `shared/data/silhouettes`: isolate the part
+//! Every real silhouette vendored in the workspace's `tests/data/silhouettes`: isolate the part
 //! (threshold by polarity, largest 8-connected component), scale the gripper
 //! to it, plan, and compare with the exhaustive reference.
 
@@ -10,7 +10,7 @@ use common::{check_grasp, shapes, shell};
 use image::{GrayImage, Luma};
 use vgr_grasp::{Gripper, PlannerConfig, plan_exhaustive, plan_grasp};
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data/silhouettes");
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/silhouettes");
 
 /// The largest 8-connected object of a binary picture; the object is
 /// whichever polarity the image border is not.
@@ -72,7 +72,7 @@ fn gripper_for(mask: &GrayImage) -> Gripper {
 #[test]
 fn every_silhouette_gets_an_acceptable_grasp_or_none_exists() {
     let mut files: Vec<_> = std::fs::read_dir(DIR)
-        .expect("shared/data/silhouettes")
+        .expect("tests/data/silhouettes")
         .map(|e| e.expect("dir entry").path())
         .filter(|p| p.extension().is_some_and(|e| e == "png"))
         .collect();

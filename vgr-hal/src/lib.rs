@@ -369,3 +369,8 @@ mod tests {
         assert_eq!(ErrorKind::OutOfWorkspace.to_string(), "out of workspace");
     }
 }
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

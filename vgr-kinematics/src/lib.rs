@@ -81,3 +81,8 @@ impl<T: ComputedKinematics + ?Sized> ComputedKinematics for Box<T> {
         (**self).target_offset(s)
     }
 }
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -25,3 +25,8 @@ pub use dataset::Dataset;
 pub use error::NnError;
 pub use mlp::{Mlp, Normalization, Workspace, sigmoid};
 pub use train::{DeltaBarDelta, TrainConfig, TrainMode, TrainReport};
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -31,3 +31,8 @@ pub use positioner::{
     Decision, HybridPositioner, IterationRecord, KinematicsSource, Observation, Outcome, RunTrace,
     SideDepthScaling, Strategy,
 };
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

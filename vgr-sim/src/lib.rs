@@ -102,3 +102,8 @@ pub use geometry::{Outline, P2};
 pub use grasp::{GraspReason, GraspReport};
 pub use parts::{LibraryPart, Part, PartClass};
 pub use world::{PartId, PartLocation, PartPose, PartState};
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

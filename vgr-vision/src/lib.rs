@@ -53,3 +53,8 @@ pub use shell::{
 pub use side_gap::{SideGap, SideGapConfig, measure_side_gap};
 pub use target::{BlobFilter, Pick, Region, Target, TargetConfig, ThresholdLevel, find_target};
 pub use threshold::{Polarity, otsu_level, threshold, threshold_set};
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -1,4 +1,4 @@
-//! The real images in ../shared/data (see SOURCES.md there).
+//! The real images vendored in the workspace's `tests/data` (see `SOURCES.md` there).
 
 mod common;
 
@@ -11,7 +11,7 @@ use vgr_vision::{
 };
 
 fn load(path: &str) -> GrayImage {
-    let full = format!("{}/../../shared/data/{path}", env!("CARGO_MANIFEST_DIR"));
+    let full = format!("{}/../tests/data/{path}", env!("CARGO_MANIFEST_DIR"));
     image::open(&full)
         .unwrap_or_else(|e| panic!("{full}: {e}"))
         .to_luma8()

@@ -62,6 +62,7 @@
 //!
 //! Pure: no files, clocks, threads or printing.
 
+pub mod benchmark;
 mod collision;
 mod config;
 mod error;

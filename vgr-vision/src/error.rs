@@ -22,6 +22,35 @@ pub enum VisionError {
         /// Why it is invalid.
         reason: String,
     },
+    /// Two images of one scene differ in size.
+    #[error("{what} is {found:?} px where the photo is {expected:?}")]
+    SizeMismatch {
+        /// Which image.
+        what: &'static str,
+        /// The photo's width and height.
+        expected: (u32, u32),
+        /// This image's width and height.
+        found: (u32, u32),
+    },
+    /// A depth image without a single valid pixel (all zero, negative or NaN).
+    #[error("the depth image has no valid pixel")]
+    NoDepth,
+    /// No blob of a scene qualified as the part.
+    #[error(
+        "no part in the scene: of {blobs} blobs, {too_small} too small, {too_large} too large, {on_border} on the border, {outside_region} outside the region"
+    )]
+    NoScenePart {
+        /// Blobs in the cleaned foreground.
+        blobs: usize,
+        /// Skipped as too small.
+        too_small: usize,
+        /// Skipped as too large.
+        too_large: usize,
+        /// Skipped for touching the border.
+        on_border: usize,
+        /// Skipped for lying outside the region.
+        outside_region: usize,
+    },
     /// No blob passed the filter.
     #[error("no target: none of the {blobs} blobs passed the filter")]
     NoTarget {

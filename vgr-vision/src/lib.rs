@@ -34,6 +34,7 @@ mod boundary_image;
 mod error;
 mod label;
 mod polygon;
+mod scene;
 mod shell;
 mod side_gap;
 mod target;
@@ -47,6 +48,11 @@ pub use boundary_image::{
 pub use error::VisionError;
 pub use label::{Labelling, label_blobs};
 pub use polygon::{polygon_angle, polygon_angle_from_moments};
+pub use scene::{
+    AdaptiveMethod, Background, Candidate, CleanUp, ColourModel, DepthImage, DepthModel,
+    DepthSurface, LumaWeights, MAX_SCENE_RADIUS, ModelUsed, PartChoice, Photo, Scene, SceneConfig,
+    ScenePart, SkipReason, TableColour, close, find_part, open, scene_foreground, to_gray,
+};
 pub use shell::{
     MAX_NORMAL_RADIUS, MAX_SMOOTHING_ITERATIONS, ShellParams, boundary_image, fill_holes,
 };

@@ -23,6 +23,14 @@ impl Polarity {
         }
     }
 
+    /// The other polarity.
+    pub fn opposite(self) -> Polarity {
+        match self {
+            Polarity::BrightOnDark => Polarity::DarkOnBright,
+            Polarity::DarkOnBright => Polarity::BrightOnDark,
+        }
+    }
+
     /// The binary mask (255 part, 0 background) of `image` at `level`.
     pub fn binarize(self, image: &GrayImage, level: u8) -> GrayImage {
         map(image, |g| self.is_part(g, level))

@@ -16,9 +16,11 @@ pub enum LumaWeights {
     /// weights 4899, 9617, 1868), and most machine-vision software.
     #[default]
     Bt601,
-    /// ITU-R BT.709 (sRGB), `Y = 0.2126 R + 0.7152 G + 0.0722 B`, truncated:
-    /// exactly what `image`'s `to_luma8()` / `DynamicImage::into_luma8()`
-    /// compute (weights 2126, 7152, 722 over 10 000).
+    /// ITU-R BT.709 (sRGB), `Y = 0.2126 R + 0.7152 G + 0.0722 B`, rounded:
+    /// the weights `image`'s `DynamicImage::to_luma8()` / `into_luma8()` use
+    /// (2126, 7152, 722 over 10 000); `image` rounds differently, so a few
+    /// levels differ by one (checked on every level of each channel in the
+    /// tests).
     Bt709,
 }
 
@@ -28,7 +30,7 @@ impl LumaWeights {
         let (r, g, b) = (u32::from(r), u32::from(g), u32::from(b));
         let y = match self {
             LumaWeights::Bt601 => (4899 * r + 9617 * g + 1868 * b + (1 << 13)) >> 14,
-            LumaWeights::Bt709 => (2126 * r + 7152 * g + 722 * b) / 10_000,
+            LumaWeights::Bt709 => (2126 * r + 7152 * g + 722 * b + 5_000) / 10_000,
         };
         // Both weight sets sum to one, so y ≤ 255.
         y.min(255) as u8
@@ -43,8 +45,7 @@ impl LumaWeights {
 /// let red = RgbImage::from_pixel(2, 2, Rgb([200, 0, 0]));
 /// assert_eq!(to_gray(&red, LumaWeights::Bt601).get_pixel(0, 0)[0], 60);
 /// // `image` itself uses BT.709:
-/// let ours = to_gray(&red, LumaWeights::Bt709);
-/// assert_eq!(ours, image::DynamicImage::ImageRgb8(red).into_luma8());
+/// assert_eq!(to_gray(&red, LumaWeights::Bt709).get_pixel(0, 0)[0], 43);
 /// ```
 pub fn to_gray(image: &RgbImage, weights: LumaWeights) -> GrayImage {
     let raw = image

@@ -361,15 +361,15 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
     scene.validate()?;
     let (w, h) = scene.dimensions();
     let models = foreground_masks(scene, config)?;
-    let mut counts = [0usize; 4];
-    let mut blobs_seen = 0;
+    // The error reports the first model tried (an automatic polarity's
+    // border polarity): the fallback's one huge table blob says nothing.
+    let mut first_counts: Option<(usize, [usize; 4])> = None;
     for (mask, model) in models {
         let cleaned = close(
             &open(&mask, config.clean_up.open_radius),
             config.clean_up.close_radius,
         );
         let labelling = label_blobs(&cleaned);
-        blobs_seen = labelling.blobs.len();
         let focus = config.choice.focus(w, h);
         let mut candidates: Vec<Candidate> = labelling
             .blobs
@@ -379,12 +379,13 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
                 blob: b.clone(),
             })
             .collect();
-        counts = [0; 4];
+        let mut counts = [0usize; 4];
         for c in &candidates {
             if let Some(reason) = c.skipped {
                 counts[reason as usize] += 1;
             }
         }
+        first_counts.get_or_insert((candidates.len(), counts));
         // Qualifying first; among them nearest the focus, then larger; the
         // sort is stable, so ties keep raster order.
         candidates.sort_by(|a, b| {
@@ -407,6 +408,7 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
             });
         }
     }
+    let (blobs_seen, counts) = first_counts.unwrap_or_default();
     Err(VisionError::NoScenePart {
         blobs: blobs_seen,
         too_small: counts[SkipReason::TooSmall as usize],

@@ -147,3 +147,5 @@ pub fn bresenham(x0: i64, y0: i64, x1: i64, y1: i64) -> Vec<(i64, i64)> {
         }
     }
 }
+
+pub mod scenes;

@@ -33,10 +33,12 @@ pub struct ColourModel {
     pub table: TableColour,
     /// Largest chromaticity distance of table pixels: the distance, in 8-bit
     /// RGB units, between the table colour and the pixel's colour scaled to
-    /// the table's brightness (so a shadow or a lighting gradient on the
-    /// table, which darken all channels alike, stays table). Default 24:
-    /// print, coloured plastic, wood and carpet lie well beyond it, camera
-    /// noise and white balance drift of a white board within it.
+    /// the table's brightness by the ratio of their channel sums, so a shadow
+    /// or a lighting gradient on the table, which darken all channels alike,
+    /// stays table. Default 24 (the best of 16, 20, 24 and 28 on the
+    /// Cornell development scenes): print, coloured plastic, wood and carpet
+    /// lie well beyond it, camera noise and white-balance drift on a white
+    /// board within it.
     pub max_chroma_distance: f64,
     /// A pixel darker than this fraction of the table's brightness is part
     /// (default 0.55: a soft shadow on a white board keeps more than 60 %).
@@ -56,11 +58,6 @@ impl Default for ColourModel {
             max_brightness_ratio: 1.25,
         }
     }
-}
-
-/// Brightness of a colour: the mean of its channels.
-fn brightness(c: [f64; 3]) -> f64 {
-    (c[0] + c[1] + c[2]) / 3.0
 }
 
 /// The table colour of `photo` as `source` says.
@@ -102,7 +99,15 @@ pub(crate) fn table_colour(photo: &RgbImage, source: TableColour) -> [f64; 3] {
         TableColour::Dominant => {
             let mut counts = vec![0u32; 4096];
             let mut sums = vec![[0u64; 3]; 4096];
-            for p in photo.as_raw().chunks_exact(3) {
+            // Every other pixel of every other row: the mode of a table
+            // that fills most of the view does not need them all.
+            let row = photo.width() as usize * 3;
+            let sampled = photo
+                .as_raw()
+                .chunks_exact(row.max(3))
+                .step_by(2)
+                .flat_map(|r| r.chunks_exact(3).step_by(2));
+            for p in sampled {
                 let cell = (usize::from(p[0] >> 4) << 8)
                     | (usize::from(p[1] >> 4) << 4)
                     | usize::from(p[2] >> 4);
@@ -123,27 +128,28 @@ pub(crate) fn table_colour(photo: &RgbImage, source: TableColour) -> [f64; 3] {
 }
 
 /// 1 where the pixel is not table colour.
+///
+/// With `S` a pixel's channel sum and `S_t` the table's, the colour scaled
+/// to the table's brightness is `c·S_t/S`, so the chroma test
+/// `|c·S_t/S − t|² > D²` is evaluated as `|c·S_t − t·S|² > D²·S²`, without
+/// a division (f32 is exact enough: the terms stay below 2·10⁵).
 pub(crate) fn foreground(photo: &RgbImage, table: [f64; 3], model: &ColourModel) -> Vec<u8> {
-    let table_brightness = brightness(table).max(1.0);
-    let dark = model.min_brightness_ratio * table_brightness;
-    let bright = model.max_brightness_ratio * table_brightness;
-    let max_d2 = model.max_chroma_distance * model.max_chroma_distance;
+    let table_sum = (table[0] + table[1] + table[2]).max(3.0) as f32;
+    let dark = (model.min_brightness_ratio * f64::from(table_sum)) as f32;
+    let bright = (model.max_brightness_ratio * f64::from(table_sum)) as f32;
+    let d2 = (model.max_chroma_distance * model.max_chroma_distance) as f32;
+    let t = table.map(|v| v as f32);
     photo
         .as_raw()
         .chunks_exact(3)
         .map(|p| {
-            let c = [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])];
-            let b = brightness(c);
-            if b < dark || b > bright {
-                return 1;
-            }
-            let scale = table_brightness / b.max(1.0);
-            let d2: f64 = c
-                .iter()
-                .zip(&table)
-                .map(|(&v, &t)| (v * scale - t).powi(2))
-                .sum();
-            u8::from(d2 > max_d2)
+            let c = [f32::from(p[0]), f32::from(p[1]), f32::from(p[2])];
+            let sum = c[0] + c[1] + c[2];
+            let e0 = c[0] * table_sum - t[0] * sum;
+            let e1 = c[1] * table_sum - t[1] * sum;
+            let e2 = c[2] * table_sum - t[2] * sum;
+            let off_chroma = e0 * e0 + e1 * e1 + e2 * e2 > d2 * sum * sum;
+            u8::from(sum < dark || sum > bright || off_chroma)
         })
         .collect()
 }

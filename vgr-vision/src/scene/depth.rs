@@ -65,36 +65,57 @@ pub(crate) fn foreground(depth: &DepthImage, model: &DepthModel) -> (Vec<u8>, De
         DepthSurface::Local => DepthSurface::Local,
         wanted => match fit_plane(depth, model.plane_tolerance) {
             Some((plane, inliers)) if wanted == DepthSurface::Plane || inliers >= 0.7 => {
-                return (
-                    classify(depth, model, |x, y| plane.at(x, y)),
-                    DepthSurface::Plane,
-                );
+                let rows = |y: u32, out: &mut [f64]| {
+                    for (x, o) in out.iter_mut().enumerate() {
+                        *o = plane.at(x as u32, y);
+                    }
+                };
+                return (classify(depth, model, rows), DepthSurface::Plane);
             }
             _ if wanted == DepthSurface::Plane => {
                 // No plane could be fitted (too few valid pixels): nothing stands out.
-                return (classify(depth, model, |_, _| f64::NAN), DepthSurface::Plane);
+                let rows = |_: u32, out: &mut [f64]| out.fill(f64::NAN);
+                return (classify(depth, model, rows), DepthSurface::Plane);
             }
             _ => DepthSurface::Local,
         },
     };
     let local = LocalSurface::new(depth, model);
-    (classify(depth, model, |x, y| local.at(x, y)), surface)
+    let (w, _) = depth.dimensions();
+    let columns = local.column_weights(w);
+    let mut line = vec![0.0f64; local.cols as usize];
+    let rows = |y: u32, out: &mut [f64]| {
+        local.row_line(y, &mut line);
+        for (o, &(x0, x1, f)) in out.iter_mut().zip(&columns) {
+            *o = line[x0] * (1.0 - f) + line[x1] * f;
+        }
+    };
+    (classify(depth, model, rows), surface)
 }
 
-fn classify(depth: &DepthImage, model: &DepthModel, surface: impl Fn(u32, u32) -> f64) -> Vec<u8> {
+/// Part (1), table (0) or no depth (2) for each pixel, with the surface
+/// given row by row: `surface_row(y, out)` fills `out[x]` with the table's
+/// depth under pixel (x, y).
+fn classify(
+    depth: &DepthImage,
+    model: &DepthModel,
+    mut surface_row: impl FnMut(u32, &mut [f64]),
+) -> Vec<u8> {
     let (w, _) = depth.dimensions();
-    depth
-        .as_raw()
-        .iter()
-        .enumerate()
-        .map(|(i, &d)| {
-            if !valid_depth(d) {
-                return 2;
+    let mut surface = vec![0.0f64; w as usize];
+    let mut out = Vec::with_capacity(depth.as_raw().len());
+    let min_height = model.min_height;
+    for (y, row) in depth.as_raw().chunks_exact(w.max(1) as usize).enumerate() {
+        surface_row(y as u32, &mut surface);
+        out.extend(row.iter().zip(&surface).map(|(&d, &s)| {
+            if valid_depth(d) {
+                u8::from(s - f64::from(d) > min_height)
+            } else {
+                2
             }
-            let (x, y) = (i as u32 % w, i as u32 / w);
-            u8::from(surface(x, y) - f64::from(d) > model.min_height)
-        })
-        .collect()
+        }));
+    }
+    out
 }
 
 /// `depth = a·x + b·y + c`.
@@ -128,12 +149,12 @@ impl Plane {
     }
 }
 
-/// RANSAC over a grid of about 4 000 sampled pixels, 128 hypotheses drawn
+/// RANSAC over a grid of about 1 500 sampled pixels, 64 hypotheses drawn
 /// by a fixed-seed generator (deterministic); the best plane is refined by
 /// least squares on its inliers. Returns it with its inlier fraction.
 fn fit_plane(depth: &DepthImage, tolerance: f64) -> Option<(Plane, f64)> {
     let (w, h) = depth.dimensions();
-    let step = ((f64::from(w) * f64::from(h) / 4000.0).sqrt().floor() as u32).max(1);
+    let step = ((f64::from(w) * f64::from(h) / 1500.0).sqrt().floor() as u32).max(1);
     let points: Vec<(f64, f64, f64)> = (0..h)
         .step_by(step as usize)
         .flat_map(|y| (0..w).step_by(step as usize).map(move |x| (x, y)))
@@ -161,7 +182,7 @@ fn fit_plane(depth: &DepthImage, tolerance: f64) -> Option<(Plane, f64)> {
             .count()
     };
     let mut best: Option<(Plane, usize)> = None;
-    for _ in 0..128 {
+    for _ in 0..64 {
         let sample = [
             points[next(points.len())],
             points[next(points.len())],
@@ -236,8 +257,8 @@ const BLOCK: u32 = 4;
 struct LocalSurface {
     cols: u32,
     rows: u32,
-    trend: Quadratic,
-    /// Closed residual at each block centre; NaN where no depth is known.
+    /// The trend plus the closed residual at each block centre; NaN where
+    /// no depth is known nearby.
     grid: Vec<f64>,
 }
 
@@ -249,79 +270,148 @@ impl LocalSurface {
         let cells = (cols * rows) as usize;
         let mut sum = vec![0.0f64; cells];
         let mut count = vec![0u32; cells];
-        for (i, &d) in depth.as_raw().iter().enumerate() {
-            if valid_depth(d) {
-                let (x, y) = (i as u32 % w, i as u32 / w);
-                let cell = ((y / BLOCK) * cols + x / BLOCK) as usize;
-                sum[cell] += f64::from(d) - trend.at(f64::from(x), f64::from(y));
-                count[cell] += 1;
+        for (y, row) in depth.as_raw().chunks_exact(w as usize).enumerate() {
+            let base = (y as u32 / BLOCK * cols) as usize;
+            for (x, &d) in row.iter().enumerate() {
+                if valid_depth(d) {
+                    let cell = base + x / BLOCK as usize;
+                    sum[cell] += f64::from(d);
+                    count[cell] += 1;
+                }
             }
         }
-        let residual: Vec<f64> = sum
-            .iter()
-            .zip(&count)
-            .map(|(&s, &n)| if n > 0 { s / f64::from(n) } else { f64::NAN })
-            .collect();
+        // The residual from the trend at each block centre (the trend's
+        // curvature within a 4 px block is far below depth noise).
+        let centre = |c: u32| f64::from(c * BLOCK) + (f64::from(BLOCK) - 1.0) / 2.0;
+        let mut residual = vec![f64::NAN; cells];
+        for cy in 0..rows {
+            for cx in 0..cols {
+                let i = (cy * cols + cx) as usize;
+                if count[i] > 0 {
+                    residual[i] = sum[i] / f64::from(count[i]) - trend.at(centre(cx), centre(cy));
+                }
+            }
+        }
         let radius = model.local_radius.div_ceil(BLOCK).max(1) as usize;
-        let dilated = filter(&residual, cols as usize, rows as usize, radius, f64::max);
-        let grid = filter(&dilated, cols as usize, rows as usize, radius, f64::min);
-        Self {
-            cols,
-            rows,
-            trend,
-            grid,
+        let dilated = filter(&residual, cols as usize, rows as usize, radius, Extreme::Max);
+        let mut grid = filter(&dilated, cols as usize, rows as usize, radius, Extreme::Min);
+        for cy in 0..rows {
+            for cx in 0..cols {
+                grid[(cy * cols + cx) as usize] += trend.at(centre(cx), centre(cy));
+            }
+        }
+        Self { cols, rows, grid }
+    }
+
+    /// For each pixel column: the two block columns it lies between and the
+    /// weight of the second.
+    fn column_weights(&self, width: u32) -> Vec<(usize, usize, f64)> {
+        (0..width)
+            .map(|x| {
+                let g = self.grid_coordinate(x, self.cols);
+                let x0 = g.floor() as usize;
+                (x0, (x0 + 1).min(self.cols as usize - 1), g - g.floor())
+            })
+            .collect()
+    }
+
+    /// The surface along pixel row `y` at each block column, interpolated
+    /// between block rows.
+    fn row_line(&self, y: u32, line: &mut [f64]) {
+        let g = self.grid_coordinate(y, self.rows);
+        let y0 = g.floor() as u32;
+        let y1 = (y0 + 1).min(self.rows - 1);
+        let f = g - g.floor();
+        let (r0, r1) = ((y0 * self.cols) as usize, (y1 * self.cols) as usize);
+        for (c, out) in line.iter_mut().enumerate() {
+            *out = self.grid[r0 + c] * (1.0 - f) + self.grid[r1 + c] * f;
         }
     }
 
-    /// The surface at pixel (x, y): the trend plus the closed residual,
-    /// bilinear between block centres.
-    fn at(&self, x: u32, y: u32) -> f64 {
-        let half = f64::from(BLOCK) / 2.0;
-        let gx =
-            ((f64::from(x) + 0.5 - half) / f64::from(BLOCK)).clamp(0.0, f64::from(self.cols - 1));
-        let gy =
-            ((f64::from(y) + 0.5 - half) / f64::from(BLOCK)).clamp(0.0, f64::from(self.rows - 1));
-        let (x0, y0) = (gx.floor() as u32, gy.floor() as u32);
-        let (x1, y1) = ((x0 + 1).min(self.cols - 1), (y0 + 1).min(self.rows - 1));
-        let (fx, fy) = (gx - f64::from(x0), gy - f64::from(y0));
-        let g = |cx: u32, cy: u32| self.grid[(cy * self.cols + cx) as usize];
-        let top = g(x0, y0) * (1.0 - fx) + g(x1, y0) * fx;
-        let bottom = g(x0, y1) * (1.0 - fx) + g(x1, y1) * fx;
-        self.trend.at(f64::from(x), f64::from(y)) + top * (1.0 - fy) + bottom * fy
+    /// A pixel coordinate in block-centre units, clamped to the grid.
+    fn grid_coordinate(&self, p: u32, cells: u32) -> f64 {
+        let half = (f64::from(BLOCK) - 1.0) / 2.0;
+        ((f64::from(p) - half) / f64::from(BLOCK)).clamp(0.0, f64::from(cells - 1))
     }
 }
 
-/// A separable max or min filter over a square of half-side `radius` cells;
-/// NaN cells are ignored (a cell whose window is all NaN stays NaN).
-fn filter(
-    grid: &[f64],
-    cols: usize,
-    rows: usize,
-    radius: usize,
-    pick: fn(f64, f64) -> f64,
-) -> Vec<f64> {
-    let reduce = |values: &mut dyn Iterator<Item = f64>| {
-        values
-            .filter(|v| v.is_finite())
-            .reduce(pick)
-            .unwrap_or(f64::NAN)
+/// Which extreme a [`filter`] keeps.
+#[derive(Clone, Copy)]
+enum Extreme {
+    Max,
+    Min,
+}
+
+/// A separable max or min filter over a square of half-side `radius`
+/// cells; NaN cells are ignored (a cell whose window is all NaN stays NaN).
+/// Each 1-D pass is van Herk / Gil–Werman: prefix and suffix extremes
+/// within blocks of the window's length, three comparisons per cell
+/// whatever the radius.
+fn filter(grid: &[f64], cols: usize, rows: usize, radius: usize, extreme: Extreme) -> Vec<f64> {
+    // NaN becomes the identity of the extreme, so it never wins.
+    let identity = match extreme {
+        Extreme::Max => f64::NEG_INFINITY,
+        Extreme::Min => f64::INFINITY,
     };
-    let mut across = vec![f64::NAN; grid.len()];
+    let pick = match extreme {
+        Extreme::Max => f64::max,
+        Extreme::Min => f64::min,
+    };
+    let clean: Vec<f64> = grid.iter().map(|&v| if v.is_nan() { identity } else { v }).collect();
+    let mut across = vec![identity; clean.len()];
+    let mut line = Vec::new();
+    let mut out_line = Vec::new();
     for r in 0..rows {
-        let row = &grid[r * cols..(r + 1) * cols];
-        for c in 0..cols {
-            let (a, b) = (c.saturating_sub(radius), (c + radius).min(cols - 1));
-            across[r * cols + c] = reduce(&mut row[a..=b].iter().copied());
+        line.clear();
+        line.extend_from_slice(&clean[r * cols..(r + 1) * cols]);
+        van_herk(&line, radius, identity, pick, &mut out_line);
+        across[r * cols..(r + 1) * cols].copy_from_slice(&out_line);
+    }
+    let mut out = vec![identity; clean.len()];
+    for c in 0..cols {
+        line.clear();
+        line.extend((0..rows).map(|r| across[r * cols + c]));
+        van_herk(&line, radius, identity, pick, &mut out_line);
+        for (r, &v) in out_line.iter().enumerate() {
+            out[r * cols + c] = v;
         }
     }
-    let mut out = vec![f64::NAN; grid.len()];
-    for c in 0..cols {
-        for r in 0..rows {
-            let (a, b) = (r.saturating_sub(radius), (r + radius).min(rows - 1));
-            out[r * cols + c] = reduce(&mut (a..=b).map(|k| across[k * cols + c]));
+    for v in &mut out {
+        if v.is_infinite() {
+            *v = f64::NAN;
         }
     }
     out
+}
+
+/// `out[i]` = the extreme of `values[i − radius ..= i + radius]` (clipped).
+fn van_herk(
+    values: &[f64],
+    radius: usize,
+    identity: f64,
+    pick: fn(f64, f64) -> f64,
+    out: &mut Vec<f64>,
+) {
+    let n = values.len();
+    let length = 2 * radius + 1;
+    // Pad `radius` identities on each side, then up to a whole number of blocks.
+    let padded_len = (n + 2 * radius).div_ceil(length) * length;
+    let mut padded = vec![identity; padded_len];
+    padded[radius..radius + n].copy_from_slice(values);
+    let mut prefix = padded.clone();
+    let mut suffix = padded.clone();
+    for block in (0..padded_len).step_by(length) {
+        for i in block + 1..block + length {
+            prefix[i] = pick(prefix[i - 1], padded[i]);
+        }
+        for i in (block..block + length - 1).rev() {
+            suffix[i] = pick(suffix[i + 1], padded[i]);
+        }
+    }
+    out.clear();
+    // The window of output i is padded[i ..= i + length − 1]: the suffix of
+    // its first block and the prefix of its last.
+    out.extend((0..n).map(|i| pick(suffix[i], prefix[i + length - 1])));
 }
 
 /// `z = c0 + c1·x + c2·y + c3·x² + c4·x·y + c5·y²` in normalised
@@ -346,13 +436,13 @@ impl Quadratic {
             .sum()
     }
 
-    /// Least squares over about 4 000 sampled pixels, then `rounds` times
+    /// Least squares over about 1 500 sampled pixels, then `rounds` times
     /// again over those nearer than 2.5 median absolute residuals (parts and
     /// steps drop out). A level plane at the median depth when the fit is
     /// singular.
     fn fit(depth: &DepthImage, rounds: u32) -> Quadratic {
         let (w, h) = depth.dimensions();
-        let step = ((f64::from(w) * f64::from(h) / 4000.0).sqrt().floor() as usize).max(1);
+        let step = ((f64::from(w) * f64::from(h) / 1500.0).sqrt().floor() as usize).max(1);
         let scale = 1.0 / f64::from(w.max(h));
         let points: Vec<(f64, f64, f64)> = (0..h as usize)
             .step_by(step)

@@ -31,7 +31,8 @@ pub use morphology::{close, open};
 
 use crate::blob::Blob;
 use crate::error::VisionError;
-use crate::label::label_blobs;
+use crate::label::{brushfire, burn_one};
+use morphology::{BitMask, close_bits, open_bits};
 use crate::target::ThresholdLevel;
 use crate::threshold::{Polarity, histogram, otsu_from_histogram};
 
@@ -364,19 +365,19 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
     // The error reports the first model tried (an automatic polarity's
     // border polarity): the fallback's one huge table blob says nothing.
     let mut first_counts: Option<(usize, [usize; 4])> = None;
-    for (mask, model) in models {
-        let cleaned = close(
-            &open(&mask, config.clean_up.open_radius),
-            config.clean_up.close_radius,
-        );
-        let labelling = label_blobs(&cleaned);
+    for (states, model) in models {
+        let mut bits = BitMask::from_states(&states, w, h);
+        open_bits(&mut bits, config.clean_up.open_radius);
+        close_bits(&mut bits, config.clean_up.close_radius);
+        let cleaned = bits.to_states();
+        let mut fire = cleaned.clone();
+        let blobs = brushfire(&mut fire, w, h, None);
         let focus = config.choice.focus(w, h);
-        let mut candidates: Vec<Candidate> = labelling
-            .blobs
-            .iter()
-            .map(|b| Candidate {
-                skipped: config.choice.skip_reason(b, w, h),
-                blob: b.clone(),
+        let mut candidates: Vec<Candidate> = blobs
+            .into_iter()
+            .map(|blob| Candidate {
+                skipped: config.choice.skip_reason(&blob, w, h),
+                blob,
             })
             .collect();
         let mut counts = [0usize; 4];
@@ -389,8 +390,12 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
         // Qualifying first; among them nearest the focus, then larger; the
         // sort is stable, so ties keep raster order.
         candidates.sort_by(|a, b| {
-            let key =
-                |c: &Candidate| (c.skipped.is_some(), choose::distance_to_box(&c.blob, focus));
+            let key = |c: &Candidate| {
+                (
+                    c.skipped.is_some(),
+                    choose::distance_to_box(&c.blob, focus),
+                )
+            };
             let (ka, kb) = (key(a), key(b));
             ka.0.cmp(&kb.0)
                 .then(ka.1.total_cmp(&kb.1))
@@ -398,13 +403,15 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
         });
         if let Some(first) = candidates.first().filter(|c| c.skipped.is_none()) {
             let blob = first.blob.clone();
-            let mask = labelling.mask(blob.label);
+            let mut unburnt = cleaned.clone();
+            let mask = burn_one(&mut unburnt, w, h, blob.seed);
+            let foreground = cleaned.iter().map(|&s| s * 255).collect();
             return Ok(ScenePart {
                 blob,
-                mask,
+                mask: gray_image(w, h, mask),
                 model,
                 candidates,
-                foreground: cleaned,
+                foreground: gray_image(w, h, foreground),
             });
         }
     }
@@ -426,8 +433,15 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
 pub fn scene_foreground(scene: &Scene<'_>, config: &SceneConfig) -> Result<GrayImage, VisionError> {
     config.validate()?;
     scene.validate()?;
+    let (w, h) = scene.dimensions();
     let mut masks = foreground_masks(scene, config)?;
-    Ok(masks.remove(0).0)
+    let states = masks.swap_remove(0).0;
+    Ok(gray_image(w, h, states.into_iter().map(|s| s * 255).collect()))
+}
+
+/// A `w × h` gray image of `raw` (which has `w·h` bytes by construction).
+fn gray_image(w: u32, h: u32, raw: Vec<u8>) -> GrayImage {
+    GrayImage::from_raw(w, h, raw).unwrap_or_else(|| GrayImage::new(w, h))
 }
 
 /// The foreground masks to try, in order, each with the model that made it
@@ -435,18 +449,7 @@ pub fn scene_foreground(scene: &Scene<'_>, config: &SceneConfig) -> Result<GrayI
 fn foreground_masks(
     scene: &Scene<'_>,
     config: &SceneConfig,
-) -> Result<Vec<(GrayImage, ModelUsed)>, VisionError> {
-    let (w, h) = scene.dimensions();
-    let to_mask = |states: Vec<u8>| {
-        let raw = states
-            .into_iter()
-            .map(|s| if s == 1 { 255 } else { 0 })
-            .collect();
-        GrayImage::from_raw(w, h, raw).ok_or(VisionError::EmptyImage {
-            width: w,
-            height: h,
-        })
-    };
+) -> Result<Vec<(Vec<u8>, ModelUsed)>, VisionError> {
     let gray = || match scene.photo {
         Photo::Gray(g) => g.clone(),
         Photo::Rgb(c) => to_gray(c, config.luma),
@@ -490,7 +493,7 @@ fn foreground_masks(
                 .into_iter()
                 .map(|p| {
                     Ok((
-                        p.binarize(&gray, level),
+                        crate::target::part_states(&gray, p, level),
                         ModelUsed::Global { level, polarity: p },
                     ))
                 })
@@ -508,7 +511,7 @@ fn foreground_masks(
                 .into_iter()
                 .map(|p| {
                     let states = gray::adaptive(&gray, p, method, radius, offset);
-                    Ok((to_mask(states)?, ModelUsed::Adaptive { polarity: p }))
+                    Ok((states, ModelUsed::Adaptive { polarity: p }))
                 })
                 .collect()
         }
@@ -525,7 +528,7 @@ fn foreground_masks(
                 }
                 _ => return Err(missing("reference", "a reference photo")),
             };
-            Ok(vec![(to_mask(states)?, ModelUsed::Reference)])
+            Ok(vec![(states, ModelUsed::Reference)])
         }
         Background::Colour(model) => {
             let Photo::Rgb(photo) = scene.photo else {
@@ -533,7 +536,7 @@ fn foreground_masks(
             };
             let table = colour::table_colour(photo, model.table);
             let states = colour::foreground(photo, table, &model);
-            Ok(vec![(to_mask(states)?, ModelUsed::Colour { table })])
+            Ok(vec![(states, ModelUsed::Colour { table })])
         }
         Background::Depth(model) => {
             let depth = scene
@@ -541,7 +544,7 @@ fn foreground_masks(
                 .ok_or_else(|| missing("depth", "a depth image"))?;
             let (states, surface) = depth_states(depth, &model)?;
             let states = states.into_iter().map(|s| u8::from(s == 1)).collect();
-            Ok(vec![(to_mask(states)?, ModelUsed::Depth { surface })])
+            Ok(vec![(states, ModelUsed::Depth { surface })])
         }
         Background::ColourDepth { colour, depth } => {
             let Photo::Rgb(photo) = scene.photo else {
@@ -559,7 +562,7 @@ fn foreground_masks(
                 .map(|(&c, &d)| u8::from(c == 1 || d == 1))
                 .collect();
             Ok(vec![(
-                to_mask(states)?,
+                states,
                 ModelUsed::ColourDepth { table, surface },
             )])
         }
@@ -567,7 +570,7 @@ fn foreground_masks(
 }
 
 /// Background::Auto is resolved before the match that would reach this.
-fn unreachable_auto() -> Result<Vec<(GrayImage, ModelUsed)>, VisionError> {
+fn unreachable_auto() -> Result<Vec<(Vec<u8>, ModelUsed)>, VisionError> {
     Err(VisionError::InvalidParameter {
         name: "background",
         reason: "Auto was not resolved".into(),

@@ -1,35 +1,216 @@
-//! Binary opening and closing with a square structuring element, by box
-//! counts on a summed-area table: O(1) per pixel whatever the radius.
+//! Binary opening and closing with a square structuring element on
+//! bit-packed rows: 64 pixels a word, and a window of any length built by
+//! doubling (a window of `2^k` pixels is two overlapping windows of
+//! `2^(k−1)`), so a pass costs `O(log r)` word operations per 64 pixels.
 //!
-//! (imageproc 0.27's `open`/`close` take a distance norm and cost time that
-//! grows with the radius; a square of half-side `r` is the L∞ ball, which the
-//! box count gives exactly.)
+//! A square of half-side `r` is the product of a row segment and a column
+//! segment, so each dilation is a horizontal pass then a vertical one; an
+//! erosion is the dilation of the complement. (imageproc 0.27's `open` and
+//! `close` with the L∞ norm give the same masks through a distance transform;
+//! the scene bench compares the two.)
 
 use image::GrayImage;
 
-use super::integral::Integral;
+/// A binary image, one bit per pixel, each row padded to whole 64-bit words;
+/// bit `x % 64` of word `x / 64` is pixel `x`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct BitMask {
+    width: usize,
+    height: usize,
+    words_per_row: usize,
+    words: Vec<u64>,
+}
 
-/// Dilation (`grow`) or erosion (`!grow`) of the nonzero pixels by the
-/// square of half-side `radius`. Off the image counts as background for a
-/// dilation and as foreground for an erosion (so a part clipped by the frame
-/// is not eaten from the edge).
-fn morph(mask: &GrayImage, radius: u32, grow: bool) -> GrayImage {
-    let (w, h) = mask.dimensions();
-    if radius == 0 || w == 0 || h == 0 {
-        return mask.clone();
+impl BitMask {
+    /// The mask of the pixels whose state is 1.
+    pub(crate) fn from_states(states: &[u8], width: u32, height: u32) -> Self {
+        let (width, height) = (width as usize, height as usize);
+        let words_per_row = width.div_ceil(64);
+        let mut words = vec![0u64; words_per_row * height];
+        for (y, row) in states.chunks_exact(width.max(1)).take(height).enumerate() {
+            let out = &mut words[y * words_per_row..(y + 1) * words_per_row];
+            for (chunk, word) in row.chunks(64).zip(out.iter_mut()) {
+                *word = chunk
+                    .iter()
+                    .enumerate()
+                    .fold(0u64, |acc, (i, &s)| acc | (u64::from(s == 1) << i));
+            }
+        }
+        Self {
+            width,
+            height,
+            words_per_row,
+            words,
+        }
     }
-    let raw = mask.as_raw();
-    let sums = Integral::new(w, h, |i| u32::from(raw[i] != 0));
-    GrayImage::from_fn(w, h, |x, y| {
-        let (on, inside) = sums.box_around(x, y, radius);
-        let keep = if grow { on > 0 } else { on == inside };
-        image::Luma([if keep { 255 } else { 0 }])
-    })
+
+    fn from_gray(mask: &GrayImage) -> Self {
+        let states: Vec<u8> = mask.as_raw().iter().map(|&p| u8::from(p != 0)).collect();
+        Self::from_states(&states, mask.width(), mask.height())
+    }
+
+    /// Pixel states, 1 set and 0 clear.
+    pub(crate) fn to_states(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.width * self.height);
+        for y in 0..self.height {
+            let row = &self.words[y * self.words_per_row..(y + 1) * self.words_per_row];
+            out.extend((0..self.width).map(|x| ((row[x / 64] >> (x % 64)) & 1) as u8));
+        }
+        out
+    }
+
+    fn to_gray(&self) -> GrayImage {
+        let raw = self.to_states().into_iter().map(|s| s * 255).collect();
+        GrayImage::from_raw(self.width as u32, self.height as u32, raw)
+            .unwrap_or_else(|| GrayImage::new(self.width as u32, self.height as u32))
+    }
+
+    /// Clears the padding bits past the last column of each row.
+    fn clear_padding(&mut self) {
+        let tail = self.width % 64;
+        if tail == 0 {
+            return;
+        }
+        let keep = (1u64 << tail) - 1;
+        for y in 0..self.height {
+            self.words[(y + 1) * self.words_per_row - 1] &= keep;
+        }
+    }
+
+    fn invert(&mut self) {
+        for w in &mut self.words {
+            *w = !*w;
+        }
+        self.clear_padding();
+    }
+
+    /// Dilation by the square of half-side `radius`; off the image is clear.
+    fn dilate(&mut self, radius: usize) {
+        if radius == 0 || self.width == 0 || self.height == 0 {
+            return;
+        }
+        let length = 2 * radius + 1;
+        let wpr = self.words_per_row;
+        let (mut ahead, mut behind, mut scratch) = (vec![0u64; wpr], vec![0u64; wpr], vec![0u64; wpr]);
+        for y in 0..self.height {
+            let row = &mut self.words[y * wpr..(y + 1) * wpr];
+            // The window [x − r, x + r] is [x, x + r] ∪ [x − r, x]: two
+            // one-sided segments, each reading only pixels that exist.
+            ahead.copy_from_slice(row);
+            segment_or(&mut ahead, &mut scratch, radius + 1, Direction::Ahead);
+            behind.copy_from_slice(row);
+            segment_or(&mut behind, &mut scratch, radius + 1, Direction::Behind);
+            for ((r, a), b) in row.iter_mut().zip(&ahead).zip(&behind) {
+                *r = a | b;
+            }
+        }
+        self.clear_padding();
+        self.vertical(length, radius);
+    }
+
+    /// The vertical pass of a dilation: row y becomes the OR of rows
+    /// `y − radius ..= y + radius` (rows off the image are clear).
+    fn vertical(&mut self, length: usize, radius: usize) {
+        let (h, wpr) = (self.height, self.words_per_row);
+        // Extended rows: `radius` clear rows above the image, then the image.
+        // acc[k] = OR over extended rows [k, k + span − 1], by doubling.
+        let mut acc = vec![0u64; (radius + h) * wpr];
+        acc[radius * wpr..].copy_from_slice(&self.words);
+        let rows = radius + h;
+        let mut span = 1;
+        while 2 * span <= length {
+            for k in 0..rows.saturating_sub(span) {
+                let (head, tail) = acc.split_at_mut((k + span) * wpr);
+                for (a, b) in head[k * wpr..(k + 1) * wpr].iter_mut().zip(&tail[..wpr]) {
+                    *a |= *b;
+                }
+            }
+            span *= 2;
+        }
+        // Output row y covers extended rows [y, y + 2·radius]: two windows of
+        // `span` (≥ radius + 1) rows, at y and at y + 2·radius + 1 − span.
+        let second = length - span;
+        for y in 0..h {
+            let out = &mut self.words[y * wpr..(y + 1) * wpr];
+            let (a, b) = (y * wpr, (y + second) * wpr);
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = acc[a + i] | acc.get(b + i).copied().unwrap_or(0);
+            }
+        }
+    }
+}
+
+/// Which neighbours a one-sided segment reaches.
+#[derive(Clone, Copy)]
+enum Direction {
+    /// Pixel x reaches x + k.
+    Ahead,
+    /// Pixel x reaches x − k.
+    Behind,
+}
+
+/// In place: pixel x becomes the OR of the `length` pixels from x on in
+/// `direction` (pixels off the row are clear), by doubling.
+fn segment_or(row: &mut [u64], scratch: &mut [u64], length: usize, direction: Direction) {
+    let mut span = 1;
+    while 2 * span <= length {
+        scratch.copy_from_slice(row);
+        or_shifted(row, scratch, span, direction);
+        span *= 2;
+    }
+    let rest = length - span;
+    if rest > 0 {
+        scratch.copy_from_slice(row);
+        or_shifted(row, scratch, rest, direction);
+    }
+}
+
+/// `row |= source` shifted by `s` pixels: pixel x receives source pixel
+/// x + s (`Ahead`) or x − s (`Behind`); off the row reads clear.
+fn or_shifted(row: &mut [u64], source: &[u64], s: usize, direction: Direction) {
+    let (q, b) = (s / 64, s % 64);
+    let word = |i: Option<usize>| i.and_then(|i| source.get(i)).copied().unwrap_or(0);
+    for (i, out) in row.iter_mut().enumerate() {
+        let v = match direction {
+            Direction::Ahead => {
+                let (lo, hi) = (word(Some(i + q)), word(Some(i + q + 1)));
+                if b == 0 { lo } else { (lo >> b) | (hi << (64 - b)) }
+            }
+            Direction::Behind => {
+                let (hi, lo) = (word(i.checked_sub(q)), word(i.checked_sub(q + 1)));
+                if b == 0 { hi } else { (hi << b) | (lo >> (64 - b)) }
+            }
+        };
+        *out |= v;
+    }
+}
+
+/// Opening by the square of half-side `radius` on a bit mask.
+pub(crate) fn open_bits(mask: &mut BitMask, radius: u32) {
+    let r = radius as usize;
+    // Erosion = complement of the dilation of the complement (off the image
+    // stays set for the erosion: a part clipped by the frame is not eaten
+    // from the edge).
+    mask.invert();
+    mask.dilate(r);
+    mask.invert();
+    mask.dilate(r);
+}
+
+/// Closing by the square of half-side `radius` on a bit mask.
+pub(crate) fn close_bits(mask: &mut BitMask, radius: u32) {
+    let r = radius as usize;
+    mask.dilate(r);
+    mask.invert();
+    mask.dilate(r);
+    mask.invert();
 }
 
 /// Opening (erode, then dilate) by a square of half-side `radius` px:
 /// removes specks and strands thinner than `2·radius + 1` px, keeps the rest
-/// of each shape. `radius` 0 returns the mask unchanged.
+/// of each shape. Off the image counts as part for the erosion, so a shape
+/// clipped by the frame is not eaten from the edge. `radius` 0 returns the
+/// mask unchanged.
 ///
 /// ```
 /// use image::{GrayImage, Luma};
@@ -41,12 +222,17 @@ fn morph(mask: &GrayImage, radius: u32, grow: bool) -> GrayImage {
 /// assert_eq!(opened.pixels().filter(|p| p[0] != 0).count(), 400);
 /// ```
 pub fn open(mask: &GrayImage, radius: u32) -> GrayImage {
-    morph(&morph(mask, radius, false), radius, true)
+    let mut bits = BitMask::from_gray(mask);
+    open_bits(&mut bits, radius);
+    bits.to_gray()
 }
 
 /// Closing (dilate, then erode) by a square of half-side `radius` px: fills
-/// gaps and notches narrower than `2·radius + 1` px. `radius` 0 returns the
-/// mask unchanged.
+/// gaps and notches narrower than `2·radius + 1` px. Off the image counts as
+/// background for the dilation and as part for the erosion. `radius` 0
+/// returns the mask unchanged.
 pub fn close(mask: &GrayImage, radius: u32) -> GrayImage {
-    morph(&morph(mask, radius, true), radius, false)
+    let mut bits = BitMask::from_gray(mask);
+    close_bits(&mut bits, radius);
+    bits.to_gray()
 }

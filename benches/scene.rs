@@ -40,13 +40,20 @@ fn bench(c: &mut Criterion) {
         let layout = Layout::standard(w, h);
         let photo = colour_scene(&layout, printed_pale, true);
         let depth = depth_scene(&layout, board(w, h), 0.04, 0.002, |_, _| false);
-        let gray = to_gray(&photo, vgr_vision::LumaWeights::Bt601);
+        // Gray: a dark blue part (a gray level separates it), its shadow.
+        let gray = to_gray(
+            &colour_scene(&layout, |_, _| [40.0, 60.0, 150.0], true),
+            vgr_vision::LumaWeights::Bt601,
+        );
         let rgbd = Scene::rgb(&photo).with_depth(&depth);
         let rgb = Scene::rgb(&photo);
         let gray_scene = Scene::gray(&gray);
         for (name, scene) in [("rgbd", &rgbd), ("rgb", &rgb), ("gray", &gray_scene)] {
             let part = find_part(scene, &config).expect("the scene has a part");
-            eprintln!("{w}×{h} {name}: part of {} px, model {:?}", part.blob.area, part.model);
+            eprintln!(
+                "{w}×{h} {name}: part of {} px, model {:?}",
+                part.blob.area, part.model
+            );
             g.bench_function(format!("{name} {w}x{h}"), |b| {
                 b.iter(|| find_part(black_box(scene), &config))
             });

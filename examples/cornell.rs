@@ -3,7 +3,8 @@
 //! rectangle metric.
 //!
 //! ```text
-//! cargo run --release --example cornell -- DIR [--rgb-only] [--out OVERLAYS] [--json]
+//! cargo run --release --example cornell -- DIR [--rgb-only] \
+//!     [--planner early-stop|all-levels|exhaustive] [--out OVERLAYS] [--json]
 //! ```
 //!
 //! `DIR` holds the scenes as the Cornell Grasping Dataset ships them:
@@ -54,9 +55,21 @@ const GRIPPER: Gripper = Gripper {
     finger_depth: 6.0,
 };
 
+/// Which planner mode plans each scene.
+#[derive(Clone, Copy, PartialEq)]
+enum Planner {
+    /// `plan_grasp` with the thesis' early stop (the default config).
+    EarlyStop,
+    /// `plan_grasp` through every level.
+    AllLevels,
+    /// `plan_exhaustive`, the reference.
+    Exhaustive,
+}
+
 struct Args {
     dir: PathBuf,
     rgb_only: bool,
+    planner: Planner,
     out: Option<PathBuf>,
     json: bool,
 }
@@ -66,6 +79,7 @@ fn parse_args() -> Result<Args, String> {
     let mut args = Args {
         dir: PathBuf::new(),
         rgb_only: false,
+        planner: Planner::EarlyStop,
         out: None,
         json: false,
     };
@@ -74,6 +88,18 @@ fn parse_args() -> Result<Args, String> {
         match a.as_str() {
             "--rgb-only" => args.rgb_only = true,
             "--json" => args.json = true,
+            "--planner" => {
+                args.planner = match it.next().as_deref() {
+                    Some("early-stop") => Planner::EarlyStop,
+                    Some("all-levels") => Planner::AllLevels,
+                    Some("exhaustive") => Planner::Exhaustive,
+                    other => {
+                        return Err(format!(
+                            "--planner early-stop|all-levels|exhaustive, got {other:?}"
+                        ));
+                    }
+                }
+            }
             "--out" => args.out = Some(it.next().ok_or("--out needs a folder")?.into()),
             "-h" | "--help" => return Err(String::new()),
             flag if flag.starts_with("--") => return Err(format!("unknown option {flag}")),
@@ -105,7 +131,9 @@ fn main() -> ExitCode {
             if !e.is_empty() {
                 eprintln!("error: {e}");
             }
-            eprintln!("usage: cornell DIR [--rgb-only] [--out OVERLAYS] [--json]");
+            eprintln!(
+                "usage: cornell DIR [--rgb-only] [--planner early-stop|all-levels|exhaustive] [--out OVERLAYS] [--json]"
+            );
             return ExitCode::from(2);
         }
     };
@@ -236,8 +264,21 @@ fn run_scene(
     let report = boundary_image(&mask, &ShellParams::default())
         .map_err(|e| e.to_string())
         .and_then(|b| {
-            plan_grasp(&b, part.blob.centroid, &GRIPPER, &PlannerConfig::default())
-                .map_err(|e| e.to_string())
+            let centroid = part.blob.centroid;
+            match args.planner {
+                Planner::EarlyStop => plan_grasp(&b, centroid, &GRIPPER, &PlannerConfig::default()),
+                Planner::AllLevels => {
+                    let all = PlannerConfig {
+                        early_stop: false,
+                        ..PlannerConfig::default()
+                    };
+                    plan_grasp(&b, centroid, &GRIPPER, &all)
+                }
+                Planner::Exhaustive => {
+                    vgr_grasp::plan_exhaustive(&b, centroid, &GRIPPER, &PlannerConfig::default())
+                }
+            }
+            .map_err(|e| e.to_string())
         });
     result.ms = start.elapsed().as_secs_f64() * 1e3;
     result.found = true;
@@ -254,7 +295,22 @@ fn run_scene(
     match report {
         Err(e) => result.why = format!("plan failed: {e}"),
         Ok(report) if report.ranked.is_empty() => {
-            result.why = "no acceptable grasp".into();
+            let mut rejected = vgr_grasp::Rejections::default();
+            for level in &report.levels {
+                rejected.merge(&level.rejections);
+            }
+            result.why = format!(
+                "no acceptable grasp (best cost {}; rejected: {} curvature, {} no opposite, {} too wide, {} too narrow, {} collision)",
+                report
+                    .best
+                    .as_ref()
+                    .map_or("-".into(), |g| format!("{:.2}", g.cost)),
+                rejected.curvature,
+                rejected.no_opposite,
+                rejected.too_wide,
+                rejected.too_narrow,
+                rejected.collision
+            );
         }
         Ok(report) => {
             let rects: Vec<GraspRectangle> = report
@@ -297,8 +353,7 @@ fn run_scene(
 
 /// The grasp's rectangle: the jaws open a finger depth past each contact.
 fn rectangle(grasp: &Grasp) -> Result<GraspRectangle, vgr_grasp::benchmark::BenchmarkError> {
-    let opening = (grasp.width + 2.0 * GRIPPER.finger_depth).min(GRIPPER.max_opening);
-    GraspRectangle::from_grasp(grasp, opening)
+    GraspRectangle::from_grasp(grasp, GRIPPER.max_opening)
 }
 
 /// A single-channel 32-bit float TIFF as a depth image.

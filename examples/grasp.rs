@@ -5,13 +5,15 @@
 //!     [--allow-border] [--opening MIN MAX] [--out overlay.png] [--json]
 //! ```
 //!
-//! Finds the target (Otsu threshold, the largest blob of at least 100 px
-//! that does not touch the image border — in a photo the table or the lit
-//! background around the parts is one huge blob touching the edges — or, if
+//! Finds the part with `vgr_vision::find_part` and
+//! `SceneConfig::plain_background`: Otsu threshold, the largest blob that
+//! does not touch the image border (in a photo the table or the lit
+//! background around the parts is one huge blob touching the edges) or, if
 //! every blob touches it, the largest one; `--allow-border` always takes the
-//! largest. Without a polarity flag the polarity is the one that makes most of
-//! the image border background, or the other if only that one shows a part
-//! away from the border), builds its boundary image, plans, and prints the
+//! largest. Without a polarity flag the polarity is the one that makes most
+//! of the image border background, or the other if only that one shows a
+//! part away from the border. Then it builds the boundary image, plans, and
+//! prints the
 //! grasp: contacts, angle, width, cost, level, force closure and planning
 //! time. Without `--opening` the gripper is scaled to the part (opening 1.3 ×
 //! the minor axis of its equivalent ellipse, fingers 6 % of its larger side).
@@ -26,11 +28,7 @@ use std::time::Instant;
 use image::{GrayImage, Rgb, RgbImage};
 use imageproc::drawing::{draw_filled_circle_mut, draw_line_segment_mut};
 use vgr_grasp::{Grasp, Gripper, PlanReport, PlannerConfig, Rejection, plan_grasp};
-use vgr_vision::{Polarity, ShellParams, boundary_image};
-
-#[path = "support/photo_target.rs"]
-mod photo_target;
-use photo_target::{auto_target, pick_target};
+use vgr_vision::{Polarity, Scene, SceneConfig, ShellParams, boundary_image, find_part};
 
 struct Args {
     image: String,
@@ -87,14 +85,23 @@ fn run() -> Result<(), String> {
     let gray = image::open(&args.image)
         .map_err(|e| format!("{}: {e}", args.image))?
         .to_luma8();
-    let target = match args.polarity {
-        Some(p) => pick_target(&gray, p, args.allow_border)?,
-        None => auto_target(&gray, args.allow_border)?,
-    };
+    // The largest blob off the image border (in a photo the table or the
+    // lit background is one huge blob touching the edges); if every blob
+    // touches it, the largest of all.
+    let mut config = SceneConfig::plain_background(args.polarity);
+    config.choice.allow_border = args.allow_border;
+    let scene = Scene::gray(&gray);
+    let target = find_part(&scene, &config)
+        .or_else(|_| {
+            config.choice.allow_border = true;
+            find_part(&scene, &config)
+        })
+        .map_err(|e| format!("no target: {e}"))?;
+    eprintln!("note: {:?}", target.model);
     if target.blob.touches_border {
         eprintln!("warning: the target touches the image border: it may be clipped");
     }
-    let mask = target.mask(&gray).map_err(|e| e.to_string())?;
+    let mask = target.mask.clone();
     let shell = boundary_image(&mask, &ShellParams::default()).map_err(|e| e.to_string())?;
     let b = target.blob.bbox;
     let big = f64::from(b.width().max(b.height()));

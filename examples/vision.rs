@@ -8,11 +8,12 @@
 //! ```
 //!
 //! Without `--level` and `--max-area` the part is chosen as the grasp example
-//! chooses it: Otsu level, the polarity that makes most of the image border
-//! background (unless a polarity flag is given), and the largest blob of at
-//! least 100 px that does not touch the border (`--allow-border`: the largest
-//! of all). With `--level` or `--max-area`, `find_target` runs with exactly
-//! those settings (bright on dark unless `--dark-on-light`).
+//! chooses it (`vgr_vision::find_part` with `SceneConfig::plain_background`):
+//! Otsu level, the polarity that makes most of the image border background
+//! (unless a polarity flag is given), and the largest blob that does not
+//! touch the border (`--allow-border`: the largest of all). With `--level`
+//! or `--max-area`, the thesis' `find_target` runs with exactly those
+//! settings (bright on dark unless `--dark-on-light`).
 
 use std::process::ExitCode;
 
@@ -21,13 +22,9 @@ use imageproc::drawing::{draw_cross_mut, draw_hollow_rect_mut, draw_line_segment
 use imageproc::rect::Rect;
 use serde::Serialize;
 use vgr_vision::{
-    BlobFilter, BoundaryImage, Polarity, ShellParams, Target, TargetConfig, ThresholdLevel,
-    boundary_image, find_target,
+    BlobFilter, BoundaryImage, ModelUsed, Polarity, Scene, SceneConfig, ShellParams, Target,
+    TargetConfig, ThresholdLevel, boundary_image, find_part, find_target,
 };
-
-#[path = "support/photo_target.rs"]
-mod photo_target;
-use photo_target::{auto_target, pick_target};
 
 struct Args {
     input: String,
@@ -109,9 +106,26 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         .map_err(|e| format!("{}: {e}", args.input))?
         .to_luma8();
     let target = if args.level.is_none() && args.max_area.is_none() {
-        match args.polarity {
-            Some(p) => pick_target(&image, p, args.allow_border)?,
-            None => auto_target(&image, args.allow_border)?,
+        let mut config = SceneConfig::plain_background(args.polarity);
+        config.choice.allow_border = args.allow_border;
+        let scene = Scene::gray(&image);
+        let part = find_part(&scene, &config).or_else(|_| {
+            config.choice.allow_border = true;
+            find_part(&scene, &config)
+        })?;
+        let ModelUsed::Global { level, polarity } = part.model else {
+            return Err(format!("unexpected model {:?}", part.model).into());
+        };
+        Target {
+            blob: part.blob,
+            level,
+            polarity,
+            candidates: part
+                .candidates
+                .iter()
+                .filter(|c| c.skipped.is_none())
+                .count(),
+            blobs: part.candidates.len(),
         }
     } else {
         let config = TargetConfig {

@@ -50,8 +50,9 @@ pub use label::{Labelling, label_blobs};
 pub use polygon::{polygon_angle, polygon_angle_from_moments};
 pub use scene::{
     AdaptiveMethod, Background, Candidate, CleanUp, ColourModel, DepthImage, DepthModel,
-    DepthSurface, LumaWeights, MAX_SCENE_RADIUS, ModelUsed, PartChoice, Photo, Scene, SceneConfig,
-    ScenePart, SkipReason, TableColour, close, find_part, open, scene_foreground, to_gray,
+    DepthSurface, LumaWeights, MAX_SCENE_RADIUS, ModelUsed, PartChoice, Photo, Ranking, Scene,
+    SceneConfig, ScenePart, SkipReason, TableColour, close, find_part, open, scene_foreground,
+    to_gray,
 };
 pub use shell::{
     MAX_NORMAL_RADIUS, MAX_SMOOTHING_ITERATIONS, ShellParams, boundary_image, fill_holes,

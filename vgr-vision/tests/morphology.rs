@@ -15,7 +15,11 @@ fn arb_mask() -> impl Strategy<Value = GrayImage> {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
-            Luma([if (state % 1000) as f64 / 1000.0 < density { 255 } else { 0 }])
+            Luma([if (state % 1000) as f64 / 1000.0 < density {
+                255
+            } else {
+                0
+            }])
         })
     })
 }
@@ -59,4 +63,3 @@ fn huge_radii_and_empty_images_are_fine() {
     assert_eq!(open(&full, 5), full);
     assert_eq!(close(&full, 5), full);
 }
-

@@ -149,3 +149,59 @@ fn multi_object_images_have_the_parts_counted_by_eye() {
     let mask = fill_holes(&Polarity::BrightOnDark.binarize(&coins, 125));
     assert_eq!(count_parts(&mask, 500), 24);
 }
+
+/// The real-scene finder on the vendored photos with its defaults: each time
+/// one of the parts counted above (its centroid on a part of the reference
+/// mask), off the border, where `find_target`'s defaults find nothing or
+/// the lit background.
+#[test]
+fn find_part_defaults_find_one_of_the_counted_parts_in_each_photo() {
+    use vgr_vision::{Scene, SceneConfig, find_part, label_blobs};
+    let rgb = |path: &str| {
+        let full = format!("{}/../tests/data/{path}", env!("CARGO_MANIFEST_DIR"));
+        image::open(&full)
+            .unwrap_or_else(|e| panic!("{full}: {e}"))
+            .to_rgb8()
+    };
+    let on_a_counted_part = |reference: &GrayImage, min_area: u64, (x, y): (f64, f64)| {
+        let labelling = label_blobs(reference);
+        let label = labelling
+            .labels
+            .get_pixel(x.round() as u32, y.round() as u32)[0];
+        labelling
+            .blob(label)
+            .is_some_and(|b| b.area >= min_area && !b.touches_border)
+    };
+
+    let pca = rgb("photos/pca_test1.png");
+    let part = find_part(&Scene::rgb(&pca), &SceneConfig::default()).expect("pca_test1");
+    let gray = load("photos/pca_test1.png");
+    let reference = Polarity::DarkOnBright.binarize(&gray, otsu_level(&gray));
+    assert!(!part.blob.touches_border);
+    assert!(
+        on_a_counted_part(&reference, 1000, part.blob.centroid),
+        "{:?}",
+        part.blob.centroid
+    );
+
+    let coins = load("photos/coins.png");
+    let part = find_part(&Scene::gray(&coins), &SceneConfig::default()).expect("coins");
+    let reference = fill_holes(&Polarity::BrightOnDark.binarize(&coins, 125));
+    assert!(!part.blob.touches_border);
+    assert!(
+        on_a_counted_part(&reference, 500, part.blob.centroid),
+        "{:?}",
+        part.blob.centroid
+    );
+
+    // stuff.png: five parts on a wooden table, none counted above; the part
+    // is one of them (1 000–20 000 px), not the table.
+    let stuff = rgb("photos/stuff.png");
+    let part = find_part(&Scene::rgb(&stuff), &SceneConfig::default()).expect("stuff");
+    assert!(!part.blob.touches_border);
+    assert!(
+        (1_000..20_000).contains(&part.blob.area),
+        "{}",
+        part.blob.area
+    );
+}

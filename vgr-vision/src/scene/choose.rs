@@ -18,14 +18,26 @@ pub enum SkipReason {
     OutsideRegion,
 }
 
+/// How qualifying blobs are ordered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Ranking {
+    /// Nearest the focus point (the region's centre, else the image centre)
+    /// first, measured to the blob's bounding box — zero when the box holds
+    /// the point, so a large part over the centre beats a speck near it —
+    /// then the larger: a cell that looks down at where parts are presented.
+    #[default]
+    NearestFocus,
+    /// The largest first: one part on a plain background, wherever it lies.
+    Largest,
+}
+
 /// How the part is chosen among the blobs of the cleaned foreground.
 ///
 /// Rule: a blob qualifies when its area is within the area window, it does
 /// not touch the border (unless allowed) and its centroid lies in the region
-/// (when one is given). Qualifying blobs are ranked by the distance from the
-/// focus point (the region's centre, else the image centre) to the blob's
-/// bounding box — zero when the box holds the point, so a large part over
-/// the centre beats a speck near it — then by larger area.
+/// (when one is given). Qualifying blobs are ordered by [`Ranking`]; ties
+/// keep raster order.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
@@ -39,6 +51,8 @@ pub struct PartChoice {
     pub allow_border: bool,
     /// Where the part is expected; `None` is the whole image.
     pub region: Option<Region>,
+    /// How qualifying blobs are ordered (default nearest the focus).
+    pub rank: Ranking,
 }
 
 impl Default for PartChoice {
@@ -48,6 +62,7 @@ impl Default for PartChoice {
             max_area_fraction: 0.25,
             allow_border: false,
             region: None,
+            rank: Ranking::NearestFocus,
         }
     }
 }

@@ -139,17 +139,16 @@ pub(crate) fn foreground(photo: &RgbImage, table: [f64; 3], model: &ColourModel)
     let bright = (model.max_brightness_ratio * f64::from(table_sum)) as f32;
     let d2 = (model.max_chroma_distance * model.max_chroma_distance) as f32;
     let t = table.map(|v| v as f32);
-    photo
-        .as_raw()
-        .chunks_exact(3)
-        .map(|p| {
-            let c = [f32::from(p[0]), f32::from(p[1]), f32::from(p[2])];
-            let sum = c[0] + c[1] + c[2];
-            let e0 = c[0] * table_sum - t[0] * sum;
-            let e1 = c[1] * table_sum - t[1] * sum;
-            let e2 = c[2] * table_sum - t[2] * sum;
-            let off_chroma = e0 * e0 + e1 * e1 + e2 * e2 > d2 * sum * sum;
-            u8::from(sum < dark || sum > bright || off_chroma)
-        })
-        .collect()
+    let mut out = vec![0u8; photo.as_raw().len() / 3];
+    // Branch-free, so the loop vectorises.
+    for (o, p) in out.iter_mut().zip(photo.as_raw().chunks_exact(3)) {
+        let c = [f32::from(p[0]), f32::from(p[1]), f32::from(p[2])];
+        let sum = c[0] + c[1] + c[2];
+        let e0 = c[0] * table_sum - t[0] * sum;
+        let e1 = c[1] * table_sum - t[1] * sum;
+        let e2 = c[2] * table_sum - t[2] * sum;
+        let off_chroma = e0 * e0 + e1 * e1 + e2 * e2 > d2 * sum * sum;
+        *o = u8::from((sum < dark) | (sum > bright) | off_chroma);
+    }
+    out
 }

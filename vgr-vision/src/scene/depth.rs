@@ -272,12 +272,16 @@ impl LocalSurface {
         let mut count = vec![0u32; cells];
         for (y, row) in depth.as_raw().chunks_exact(w as usize).enumerate() {
             let base = (y as u32 / BLOCK * cols) as usize;
-            for (x, &d) in row.iter().enumerate() {
-                if valid_depth(d) {
-                    let cell = base + x / BLOCK as usize;
-                    sum[cell] += f64::from(d);
-                    count[cell] += 1;
+            // One read-modify-write per block of the row, not per pixel.
+            for (c, block) in row.chunks(BLOCK as usize).enumerate() {
+                let (mut s, mut n) = (0.0f32, 0u32);
+                for &d in block {
+                    let ok = valid_depth(d);
+                    s += if ok { d } else { 0.0 };
+                    n += u32::from(ok);
                 }
+                sum[base + c] += f64::from(s);
+                count[base + c] += n;
             }
         }
         // The residual from the trend at each block centre (the trend's
@@ -293,7 +297,13 @@ impl LocalSurface {
             }
         }
         let radius = model.local_radius.div_ceil(BLOCK).max(1) as usize;
-        let dilated = filter(&residual, cols as usize, rows as usize, radius, Extreme::Max);
+        let dilated = filter(
+            &residual,
+            cols as usize,
+            rows as usize,
+            radius,
+            Extreme::Max,
+        );
         let mut grid = filter(&dilated, cols as usize, rows as usize, radius, Extreme::Min);
         for cy in 0..rows {
             for cx in 0..cols {
@@ -348,16 +358,30 @@ enum Extreme {
 /// within blocks of the window's length, three comparisons per cell
 /// whatever the radius.
 fn filter(grid: &[f64], cols: usize, rows: usize, radius: usize, extreme: Extreme) -> Vec<f64> {
+    match extreme {
+        Extreme::Max => filter_with(grid, cols, rows, radius, f64::NEG_INFINITY, |a, b| {
+            if b > a { b } else { a }
+        }),
+        Extreme::Min => filter_with(grid, cols, rows, radius, f64::INFINITY, |a, b| {
+            if b < a { b } else { a }
+        }),
+    }
+}
+
+/// [`filter`] for one extreme, `pick` inlined.
+fn filter_with(
+    grid: &[f64],
+    cols: usize,
+    rows: usize,
+    radius: usize,
+    identity: f64,
+    pick: impl Fn(f64, f64) -> f64 + Copy,
+) -> Vec<f64> {
     // NaN becomes the identity of the extreme, so it never wins.
-    let identity = match extreme {
-        Extreme::Max => f64::NEG_INFINITY,
-        Extreme::Min => f64::INFINITY,
-    };
-    let pick = match extreme {
-        Extreme::Max => f64::max,
-        Extreme::Min => f64::min,
-    };
-    let clean: Vec<f64> = grid.iter().map(|&v| if v.is_nan() { identity } else { v }).collect();
+    let clean: Vec<f64> = grid
+        .iter()
+        .map(|&v| if v.is_nan() { identity } else { v })
+        .collect();
     let mut across = vec![identity; clean.len()];
     let mut line = Vec::new();
     let mut out_line = Vec::new();
@@ -389,7 +413,7 @@ fn van_herk(
     values: &[f64],
     radius: usize,
     identity: f64,
-    pick: fn(f64, f64) -> f64,
+    pick: impl Fn(f64, f64) -> f64,
     out: &mut Vec<f64>,
 ) {
     let n = values.len();

@@ -21,7 +21,7 @@ mod morphology;
 
 use image::GrayImage;
 
-pub use choose::{PartChoice, SkipReason};
+pub use choose::{PartChoice, Ranking, SkipReason};
 pub use colour::{ColourModel, TableColour};
 pub use depth::{DepthModel, DepthSurface};
 pub use gray::AdaptiveMethod;
@@ -32,9 +32,9 @@ pub use morphology::{close, open};
 use crate::blob::Blob;
 use crate::error::VisionError;
 use crate::label::{brushfire, burn_one};
-use morphology::{BitMask, close_bits, open_bits};
 use crate::target::ThresholdLevel;
 use crate::threshold::{Polarity, histogram, otsu_from_histogram};
+use morphology::{BitMask, close_bits, open_bits};
 
 /// Largest accepted window radius and morphology radius, px: beyond it a
 /// window covers any real frame and only costs time.
@@ -118,7 +118,8 @@ pub struct SceneConfig {
 pub struct CleanUp {
     /// Opening half-side, px (default 1: a 3 × 3 square).
     pub open_radius: u32,
-    /// Closing half-side, px (default 3: a 7 × 7 square).
+    /// Closing half-side, px (default 5: an 11 × 11 square, which joins the
+    /// print fragments of light packaging).
     pub close_radius: u32,
 }
 
@@ -126,7 +127,7 @@ impl Default for CleanUp {
     fn default() -> Self {
         Self {
             open_radius: 1,
-            close_radius: 3,
+            close_radius: 5,
         }
     }
 }
@@ -208,6 +209,48 @@ impl ScenePart {
 }
 
 impl SceneConfig {
+    /// One part on a plain background, wherever it lies in the view — a
+    /// back-lit photo, a silhouette, a part on a dark or a light table: one
+    /// Otsu level with the given polarity (`None`: the one under which most
+    /// of the image border is background, else the other), no clean-up (the
+    /// mask stays the thresholded blob, pixel for pixel), and the largest
+    /// blob off the border of any size. This is the chooser the `grasp` and
+    /// `vision` examples use.
+    ///
+    /// ```
+    /// use image::{GrayImage, Luma};
+    /// use vgr_vision::{Scene, SceneConfig, find_part};
+    /// // A dark 30 × 20 part and a dark 5 × 5 speck on a light box.
+    /// let photo = GrayImage::from_fn(120, 80, |x, y| {
+    ///     let part = (20..50).contains(&x) && (30..50).contains(&y);
+    ///     let speck = (90..95).contains(&x) && (10..15).contains(&y);
+    ///     Luma([if part || speck { 40 } else { 200 }])
+    /// });
+    /// let part = find_part(&Scene::gray(&photo), &SceneConfig::plain_background(None))?;
+    /// assert_eq!(part.blob.area, 600);
+    /// # Ok::<(), vgr_vision::VisionError>(())
+    /// ```
+    pub fn plain_background(polarity: Option<Polarity>) -> Self {
+        Self {
+            background: Background::Global {
+                level: ThresholdLevel::Otsu,
+                polarity,
+            },
+            luma: LumaWeights::default(),
+            clean_up: CleanUp {
+                open_radius: 0,
+                close_radius: 0,
+            },
+            choice: PartChoice {
+                min_area_fraction: 0.0,
+                max_area_fraction: 1.0,
+                allow_border: false,
+                region: None,
+                rank: Ranking::Largest,
+            },
+        }
+    }
+
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), VisionError> {
         let invalid = |name: &'static str, reason: String| {
@@ -361,58 +404,61 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
     config.validate()?;
     scene.validate()?;
     let (w, h) = scene.dimensions();
-    let models = foreground_masks(scene, config)?;
+    let backgrounds = models_to_try(scene, config);
     // The error reports the first model tried (an automatic polarity's
     // border polarity): the fallback's one huge table blob says nothing.
     let mut first_counts: Option<(usize, [usize; 4])> = None;
-    for (states, model) in models {
-        let mut bits = BitMask::from_states(&states, w, h);
-        open_bits(&mut bits, config.clean_up.open_radius);
-        close_bits(&mut bits, config.clean_up.close_radius);
-        let cleaned = bits.to_states();
-        let mut fire = cleaned.clone();
-        let blobs = brushfire(&mut fire, w, h, None);
-        let focus = config.choice.focus(w, h);
-        let mut candidates: Vec<Candidate> = blobs
-            .into_iter()
-            .map(|blob| Candidate {
-                skipped: config.choice.skip_reason(&blob, w, h),
-                blob,
-            })
-            .collect();
-        let mut counts = [0usize; 4];
-        for c in &candidates {
-            if let Some(reason) = c.skipped {
-                counts[reason as usize] += 1;
+    // Lazily: a fallback model is computed only when the one before it
+    // found nothing.
+    for background in backgrounds {
+        for (states, model) in foreground_masks(scene, config, Some(background))? {
+            let mut bits = BitMask::from_states(&states, w, h);
+            open_bits(&mut bits, config.clean_up.open_radius);
+            close_bits(&mut bits, config.clean_up.close_radius);
+            let cleaned = bits.to_states();
+            let mut fire = cleaned.clone();
+            let blobs = brushfire(&mut fire, w, h, None);
+            let focus = config.choice.focus(w, h);
+            let mut candidates: Vec<Candidate> = blobs
+                .into_iter()
+                .map(|blob| Candidate {
+                    skipped: config.choice.skip_reason(&blob, w, h),
+                    blob,
+                })
+                .collect();
+            let mut counts = [0usize; 4];
+            for c in &candidates {
+                if let Some(reason) = c.skipped {
+                    counts[reason as usize] += 1;
+                }
             }
-        }
-        first_counts.get_or_insert((candidates.len(), counts));
-        // Qualifying first; among them nearest the focus, then larger; the
-        // sort is stable, so ties keep raster order.
-        candidates.sort_by(|a, b| {
-            let key = |c: &Candidate| {
-                (
-                    c.skipped.is_some(),
-                    choose::distance_to_box(&c.blob, focus),
-                )
+            first_counts.get_or_insert((candidates.len(), counts));
+            // Qualifying first, then by the ranking; the sort is stable, so
+            // ties keep raster order.
+            let rank = |c: &Candidate| match config.choice.rank {
+                Ranking::NearestFocus => choose::distance_to_box(&c.blob, focus),
+                Ranking::Largest => 0.0,
             };
-            let (ka, kb) = (key(a), key(b));
-            ka.0.cmp(&kb.0)
-                .then(ka.1.total_cmp(&kb.1))
-                .then(b.blob.area.cmp(&a.blob.area))
-        });
-        if let Some(first) = candidates.first().filter(|c| c.skipped.is_none()) {
-            let blob = first.blob.clone();
-            let mut unburnt = cleaned.clone();
-            let mask = burn_one(&mut unburnt, w, h, blob.seed);
-            let foreground = cleaned.iter().map(|&s| s * 255).collect();
-            return Ok(ScenePart {
-                blob,
-                mask: gray_image(w, h, mask),
-                model,
-                candidates,
-                foreground: gray_image(w, h, foreground),
+            candidates.sort_by(|a, b| {
+                a.skipped
+                    .is_some()
+                    .cmp(&b.skipped.is_some())
+                    .then(rank(a).total_cmp(&rank(b)))
+                    .then(b.blob.area.cmp(&a.blob.area))
             });
+            if let Some(first) = candidates.first().filter(|c| c.skipped.is_none()) {
+                let blob = first.blob.clone();
+                let mut unburnt = cleaned.clone();
+                let mask = burn_one(&mut unburnt, w, h, blob.seed);
+                let foreground = cleaned.iter().map(|&s| s * 255).collect();
+                return Ok(ScenePart {
+                    blob,
+                    mask: gray_image(w, h, mask),
+                    model,
+                    candidates,
+                    foreground: gray_image(w, h, foreground),
+                });
+            }
         }
     }
     let (blobs_seen, counts) = first_counts.unwrap_or_default();
@@ -434,9 +480,14 @@ pub fn scene_foreground(scene: &Scene<'_>, config: &SceneConfig) -> Result<GrayI
     config.validate()?;
     scene.validate()?;
     let (w, h) = scene.dimensions();
-    let mut masks = foreground_masks(scene, config)?;
+    let first = models_to_try(scene, config).into_iter().next();
+    let mut masks = foreground_masks(scene, config, first)?;
     let states = masks.swap_remove(0).0;
-    Ok(gray_image(w, h, states.into_iter().map(|s| s * 255).collect()))
+    Ok(gray_image(
+        w,
+        h,
+        states.into_iter().map(|s| s * 255).collect(),
+    ))
 }
 
 /// A `w × h` gray image of `raw` (which has `w·h` bytes by construction).
@@ -444,11 +495,38 @@ fn gray_image(w: u32, h: u32, raw: Vec<u8>) -> GrayImage {
     GrayImage::from_raw(w, h, raw).unwrap_or_else(|| GrayImage::new(w, h))
 }
 
-/// The foreground masks to try, in order, each with the model that made it
-/// (two for an automatic polarity: the border's, then the other).
+/// The background models to try, in order: the configured one, or what
+/// [`Background::Auto`] stands for with this scene. A colour photo alone
+/// falls back to a global gray level (a back-lit photo, where the view is
+/// mostly dark surround and the "table" is the light box, is better seen
+/// in gray).
+fn models_to_try(scene: &Scene<'_>, config: &SceneConfig) -> Vec<Background> {
+    let global = Background::Global {
+        level: ThresholdLevel::Otsu,
+        polarity: None,
+    };
+    match config.background {
+        Background::Auto => match (scene.photo, scene.depth, scene.reference) {
+            (_, _, Some(_)) => vec![Background::Reference { min_difference: 25 }],
+            (Photo::Rgb(_), Some(_), None) => vec![Background::ColourDepth {
+                colour: ColourModel::default(),
+                depth: DepthModel::default(),
+            }],
+            (Photo::Rgb(_), None, None) => vec![Background::Colour(ColourModel::default()), global],
+            (Photo::Gray(_), Some(_), None) => vec![Background::Depth(DepthModel::default())],
+            (Photo::Gray(_), None, None) => vec![global],
+        },
+        other => vec![other],
+    }
+}
+
+/// The foreground states (1 part-like, 0 table) one background model gives,
+/// each with the resolved model (two for an automatic polarity: the
+/// border's, then the other).
 fn foreground_masks(
     scene: &Scene<'_>,
     config: &SceneConfig,
+    background: Option<Background>,
 ) -> Result<Vec<(Vec<u8>, ModelUsed)>, VisionError> {
     let gray = || match scene.photo {
         Photo::Gray(g) => g.clone(),
@@ -458,21 +536,8 @@ fn foreground_masks(
         name: "background",
         reason: format!("the {model} model needs {input}, which the scene does not have"),
     };
-    let background = match config.background {
-        Background::Auto => match (scene.photo, scene.depth, scene.reference) {
-            (_, _, Some(_)) => Background::Reference { min_difference: 25 },
-            (Photo::Rgb(_), Some(_), None) => Background::ColourDepth {
-                colour: ColourModel::default(),
-                depth: DepthModel::default(),
-            },
-            (Photo::Rgb(_), None, None) => Background::Colour(ColourModel::default()),
-            (Photo::Gray(_), Some(_), None) => Background::Depth(DepthModel::default()),
-            (Photo::Gray(_), None, None) => Background::Global {
-                level: ThresholdLevel::Otsu,
-                polarity: None,
-            },
-        },
-        other => other,
+    let Some(background) = background else {
+        return unreachable_auto();
     };
     let polarities = |gray: &GrayImage, level: u8, given: Option<Polarity>| match given {
         Some(p) => vec![p],
@@ -561,10 +626,7 @@ fn foreground_masks(
                 .zip(&by_depth)
                 .map(|(&c, &d)| u8::from(c == 1 || d == 1))
                 .collect();
-            Ok(vec![(
-                states,
-                ModelUsed::ColourDepth { table, surface },
-            )])
+            Ok(vec![(states, ModelUsed::ColourDepth { table, surface })])
         }
     }
 }

@@ -22,7 +22,8 @@ pub(crate) struct BitMask {
 }
 
 impl BitMask {
-    /// The mask of the pixels whose state is 1.
+    /// The mask of the pixels whose state is 1 (a state's low bit: 0 and 2
+    /// are clear).
     pub(crate) fn from_states(states: &[u8], width: u32, height: u32) -> Self {
         let (width, height) = (width as usize, height as usize);
         let words_per_row = width.div_ceil(64);
@@ -30,10 +31,13 @@ impl BitMask {
         for (y, row) in states.chunks_exact(width.max(1)).take(height).enumerate() {
             let out = &mut words[y * words_per_row..(y + 1) * words_per_row];
             for (chunk, word) in row.chunks(64).zip(out.iter_mut()) {
-                *word = chunk
-                    .iter()
-                    .enumerate()
-                    .fold(0u64, |acc, (i, &s)| acc | (u64::from(s == 1) << i));
+                let mut packed = 0u64;
+                for (k, bytes) in chunk.chunks(8).enumerate() {
+                    let mut eight = [0u8; 8];
+                    eight[..bytes.len()].copy_from_slice(bytes);
+                    packed |= pack8(u64::from_le_bytes(eight)) << (8 * k);
+                }
+                *word = packed;
             }
         }
         Self {
@@ -51,10 +55,17 @@ impl BitMask {
 
     /// Pixel states, 1 set and 0 clear.
     pub(crate) fn to_states(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.width * self.height);
-        for y in 0..self.height {
-            let row = &self.words[y * self.words_per_row..(y + 1) * self.words_per_row];
-            out.extend((0..self.width).map(|x| ((row[x / 64] >> (x % 64)) & 1) as u8));
+        let mut out = vec![0u8; self.width * self.height];
+        for (row, words) in out
+            .chunks_exact_mut(self.width.max(1))
+            .zip(self.words.chunks_exact(self.words_per_row.max(1)))
+        {
+            for (chunk, &word) in row.chunks_mut(64).zip(words) {
+                for (k, bytes) in chunk.chunks_mut(8).enumerate() {
+                    let eight = UNPACK[((word >> (8 * k)) & 0xFF) as usize].to_le_bytes();
+                    bytes.copy_from_slice(&eight[..bytes.len()]);
+                }
+            }
         }
         out
     }
@@ -91,7 +102,8 @@ impl BitMask {
         }
         let length = 2 * radius + 1;
         let wpr = self.words_per_row;
-        let (mut ahead, mut behind, mut scratch) = (vec![0u64; wpr], vec![0u64; wpr], vec![0u64; wpr]);
+        let (mut ahead, mut behind, mut scratch) =
+            (vec![0u64; wpr], vec![0u64; wpr], vec![0u64; wpr]);
         for y in 0..self.height {
             let row = &mut self.words[y * wpr..(y + 1) * wpr];
             // The window [x − r, x + r] is [x, x + r] ∪ [x − r, x]: two
@@ -140,6 +152,29 @@ impl BitMask {
     }
 }
 
+/// Eight 0/1 bytes (little-endian in `v`) as eight bits, byte k → bit k:
+/// the multiply gathers each byte's low bit into the top byte.
+fn pack8(v: u64) -> u64 {
+    (v & 0x0101_0101_0101_0101).wrapping_mul(0x0102_0408_1020_4080) >> 56
+}
+
+/// Byte `b` as eight 0/1 bytes, bit k → byte k.
+const UNPACK: [u64; 256] = {
+    let mut table = [0u64; 256];
+    let mut b = 0;
+    while b < 256 {
+        let mut k = 0;
+        while k < 8 {
+            if b & (1 << k) != 0 {
+                table[b] |= 1 << (8 * k);
+            }
+            k += 1;
+        }
+        b += 1;
+    }
+    table
+};
+
 /// Which neighbours a one-sided segment reaches.
 #[derive(Clone, Copy)]
 enum Direction {
@@ -174,11 +209,19 @@ fn or_shifted(row: &mut [u64], source: &[u64], s: usize, direction: Direction) {
         let v = match direction {
             Direction::Ahead => {
                 let (lo, hi) = (word(Some(i + q)), word(Some(i + q + 1)));
-                if b == 0 { lo } else { (lo >> b) | (hi << (64 - b)) }
+                if b == 0 {
+                    lo
+                } else {
+                    (lo >> b) | (hi << (64 - b))
+                }
             }
             Direction::Behind => {
                 let (hi, lo) = (word(i.checked_sub(q)), word(i.checked_sub(q + 1)));
-                if b == 0 { hi } else { (hi << b) | (lo >> (64 - b)) }
+                if b == 0 {
+                    hi
+                } else {
+                    (hi << b) | (lo >> (64 - b))
+                }
             }
         };
         *out |= v;

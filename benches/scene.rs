@@ -14,8 +14,12 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use imageproc::distance_transform::Norm;
 use vgr_vision::{Scene, SceneConfig, close, find_part, open, scene_foreground, to_gray};
 
+#[path = "support/fastest.rs"]
+mod fastest;
 #[path = "../vgr-vision/tests/common/scenes.rs"]
 mod scenes;
+
+use fastest::fastest_of;
 
 use scenes::{Layout, colour_scene, depth_scene, printed_pale};
 
@@ -54,6 +58,9 @@ fn bench(c: &mut Criterion) {
                 "{w}×{h} {name}: part of {} px, model {:?}",
                 part.blob.area, part.model
             );
+            fastest_of(&format!("find_part {name} {w}×{h}"), 200, || {
+                drop(black_box(find_part(scene, &config)))
+            });
             g.bench_function(format!("{name} {w}x{h}"), |b| {
                 b.iter(|| find_part(black_box(scene), &config))
             });

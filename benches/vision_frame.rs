@@ -11,6 +11,10 @@ use image::{GrayImage, Luma};
 use imageproc::region_labelling::{Connectivity, connected_components};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+#[path = "support/fastest.rs"]
+mod fastest;
+use fastest::fastest_of;
+
 use vgr_vision::{
     ShellParams, TargetConfig, ThresholdLevel, boundary_image, fill_holes, find_target,
     label_blobs, threshold,
@@ -45,25 +49,21 @@ fn bench(c: &mut Criterion) {
         target.blob.area, target.blobs, target.level
     );
 
-    // On a shared machine criterion's wall-clock means include time the
-    // process spent descheduled. A single call here is far shorter than a
-    // scheduler slice, so the fastest of many calls is close to the cost on an
-    // idle core: print it beside criterion's figures.
     let fixed = TargetConfig {
         level: ThresholdLevel::Fixed(target.level),
         ..config
     };
-    fastest_of("find_target (Otsu)", || {
+    fastest_of("find_target (Otsu)", 400, || {
         drop(black_box(find_target(&img, &config)))
     });
-    fastest_of("find_target (fixed level)", || {
+    fastest_of("find_target (fixed level)", 400, || {
         drop(black_box(find_target(&img, &fixed)))
     });
-    fastest_of("boundary_image (target mask)", || {
+    fastest_of("boundary_image (target mask)", 400, || {
         drop(black_box(boundary_image(&mask, &params)))
     });
-    fastest_of("label_blobs", || drop(black_box(label_blobs(&binary))));
-    fastest_of("imageproc connected_components", || {
+    fastest_of("label_blobs", 400, || drop(black_box(label_blobs(&binary))));
+    fastest_of("imageproc connected_components", 400, || {
         drop(black_box(connected_components(
             &binary,
             Connectivity::Eight,
@@ -104,22 +104,6 @@ fn bench(c: &mut Criterion) {
         bench.iter(|| connected_components(black_box(&binary), Connectivity::Eight, Luma([0u8])))
     });
     g.finish();
-}
-
-/// Prints the fastest and the median of 400 single timed calls.
-fn fastest_of(name: &str, mut f: impl FnMut()) {
-    let mut times: Vec<std::time::Duration> = (0..400)
-        .map(|_| {
-            let start = std::time::Instant::now();
-            f();
-            start.elapsed()
-        })
-        .collect();
-    times.sort_unstable();
-    eprintln!(
-        "{name:<34} fastest {:>9.1?}  median {:>9.1?} (400 single calls)",
-        times[0], times[200]
-    );
 }
 
 criterion_group!(benches, bench);

@@ -4,6 +4,7 @@
 //!
 //! ```text
 //! cargo run --release --example cornell -- DIR [--rgb-only] \
+//!     [--background auto|global|adaptive|colour|depth|colour-depth] \
 //!     [--planner early-stop|all-levels|exhaustive] [--out OVERLAYS] [--json]
 //! ```
 //!
@@ -13,7 +14,9 @@
 //! The data set is not in this repository; pass its folder.
 //!
 //! Per scene: `vgr_vision::find_part` with the default `SceneConfig`
-//! (colour and depth, or colour alone with `--rgb-only`) → `fill_holes` →
+//! (colour and depth, or colour alone with `--rgb-only`; `--background`
+//! picks one model with its defaults, the adaptive one as Sauvola, k 0.3,
+//! an 81 px window) → `fill_holes` →
 //! `boundary_image` → `vgr_grasp::plan_grasp` with the one gripper below →
 //! the grasp as a rectangle → correct when within 30° of a positive
 //! rectangle with a Jaccard index above 0.25. Top-5: any of the first five
@@ -44,7 +47,8 @@ use imageproc::drawing::draw_line_segment_mut;
 use vgr_grasp::benchmark::{CornellCriterion, GraspRectangle, parse_cornell_rectangles};
 use vgr_grasp::{Grasp, Gripper, PlannerConfig, plan_grasp};
 use vgr_vision::{
-    DepthImage, Scene, SceneConfig, ShellParams, boundary_image, fill_holes, find_part,
+    AdaptiveMethod, Background, ColourModel, DepthImage, DepthModel, Scene, SceneConfig,
+    ShellParams, ThresholdLevel, boundary_image, fill_holes, find_part,
 };
 
 /// The data set's gripper (see the module docs for how it was chosen).
@@ -70,6 +74,7 @@ struct Args {
     dir: PathBuf,
     rgb_only: bool,
     planner: Planner,
+    background: Background,
     out: Option<PathBuf>,
     json: bool,
 }
@@ -80,6 +85,7 @@ fn parse_args() -> Result<Args, String> {
         dir: PathBuf::new(),
         rgb_only: false,
         planner: Planner::EarlyStop,
+        background: Background::Auto,
         out: None,
         json: false,
     };
@@ -88,6 +94,32 @@ fn parse_args() -> Result<Args, String> {
         match a.as_str() {
             "--rgb-only" => args.rgb_only = true,
             "--json" => args.json = true,
+            "--background" => {
+                args.background = match it.next().as_deref() {
+                    Some("auto") => Background::Auto,
+                    Some("global") => Background::Global {
+                        level: ThresholdLevel::Otsu,
+                        polarity: None,
+                    },
+                    Some("adaptive") => Background::Adaptive {
+                        method: AdaptiveMethod::Sauvola { k: 0.3 },
+                        radius: 40,
+                        offset: 0.0,
+                        polarity: None,
+                    },
+                    Some("colour") => Background::Colour(ColourModel::default()),
+                    Some("depth") => Background::Depth(DepthModel::default()),
+                    Some("colour-depth") => Background::ColourDepth {
+                        colour: ColourModel::default(),
+                        depth: DepthModel::default(),
+                    },
+                    other => {
+                        return Err(format!(
+                            "--background auto|global|adaptive|colour|depth|colour-depth, got {other:?}"
+                        ));
+                    }
+                }
+            }
             "--planner" => {
                 args.planner = match it.next().as_deref() {
                     Some("early-stop") => Planner::EarlyStop,
@@ -132,7 +164,8 @@ fn main() -> ExitCode {
                 eprintln!("error: {e}");
             }
             eprintln!(
-                "usage: cornell DIR [--rgb-only] [--planner early-stop|all-levels|exhaustive] [--out OVERLAYS] [--json]"
+                "usage: cornell DIR [--rgb-only] [--background auto|global|adaptive|colour|depth|colour-depth] \
+                 [--planner early-stop|all-levels|exhaustive] [--out OVERLAYS] [--json]"
             );
             return ExitCode::from(2);
         }
@@ -201,9 +234,10 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         println!("{summary}");
     } else {
         println!(
-            "\n{} scenes ({}): top-1 {:.1} %, top-5 {:.1} %, segmentation {:.1} %, found {:.1} %, median {:.2} ms per scene (find_part + boundary image + plan)",
+            "\n{} scenes ({}, background {:?}): top-1 {:.1} %, top-5 {:.1} %, segmentation {:.1} %, found {:.1} %, median {:.2} ms per scene (find_part + boundary image + plan)",
             results.len(),
             if args.rgb_only { "RGB" } else { "RGB-D" },
+            args.background,
             100.0 * fraction(|r| r.top1),
             100.0 * fraction(|r| r.top5),
             100.0 * fraction(|r| r.segmentation_ok),
@@ -248,7 +282,11 @@ fn run_scene(
         ms: 0.0,
     };
     let start = Instant::now();
-    let part = match find_part(&scene, &SceneConfig::default()) {
+    let config = SceneConfig {
+        background: args.background,
+        ..SceneConfig::default()
+    };
+    let part = match find_part(&scene, &config) {
         Ok(p) => p,
         Err(e) => {
             result.ms = start.elapsed().as_secs_f64() * 1e3;

@@ -19,3 +19,8 @@ mod error;
 pub mod positioning;
 
 pub use error::{Device, Error};
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

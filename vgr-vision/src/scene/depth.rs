@@ -65,16 +65,16 @@ pub(crate) fn foreground(depth: &DepthImage, model: &DepthModel) -> (Vec<u8>, De
         DepthSurface::Local => DepthSurface::Local,
         wanted => match fit_plane(depth, model.plane_tolerance) {
             Some((plane, inliers)) if wanted == DepthSurface::Plane || inliers >= 0.7 => {
-                let rows = |y: u32, out: &mut [f64]| {
+                let rows = |y: u32, out: &mut [f32]| {
                     for (x, o) in out.iter_mut().enumerate() {
-                        *o = plane.at(x as u32, y);
+                        *o = plane.at(x as u32, y) as f32;
                     }
                 };
                 return (classify(depth, model, rows), DepthSurface::Plane);
             }
             _ if wanted == DepthSurface::Plane => {
                 // No plane could be fitted (too few valid pixels): nothing stands out.
-                let rows = |_: u32, out: &mut [f64]| out.fill(f64::NAN);
+                let rows = |_: u32, out: &mut [f32]| out.fill(f32::NAN);
                 return (classify(depth, model, rows), DepthSurface::Plane);
             }
             _ => DepthSurface::Local,
@@ -83,8 +83,8 @@ pub(crate) fn foreground(depth: &DepthImage, model: &DepthModel) -> (Vec<u8>, De
     let local = LocalSurface::new(depth, model);
     let (w, _) = depth.dimensions();
     let columns = local.column_weights(w);
-    let mut line = vec![0.0f64; local.cols as usize];
-    let rows = |y: u32, out: &mut [f64]| {
+    let mut line = vec![0.0f32; local.cols as usize];
+    let rows = |y: u32, out: &mut [f32]| {
         local.row_line(y, &mut line);
         for (o, &(x0, x1, f)) in out.iter_mut().zip(&columns) {
             *o = line[x0] * (1.0 - f) + line[x1] * f;
@@ -99,21 +99,27 @@ pub(crate) fn foreground(depth: &DepthImage, model: &DepthModel) -> (Vec<u8>, De
 fn classify(
     depth: &DepthImage,
     model: &DepthModel,
-    mut surface_row: impl FnMut(u32, &mut [f64]),
+    mut surface_row: impl FnMut(u32, &mut [f32]),
 ) -> Vec<u8> {
     let (w, _) = depth.dimensions();
-    let mut surface = vec![0.0f64; w as usize];
-    let mut out = Vec::with_capacity(depth.as_raw().len());
-    let min_height = model.min_height;
-    for (y, row) in depth.as_raw().chunks_exact(w.max(1) as usize).enumerate() {
+    let w = w.max(1) as usize;
+    // f32 is ample: depths are metres to about 1e-7 m here.
+    let mut surface = vec![0.0f32; w];
+    let mut out = vec![0u8; depth.as_raw().len()];
+    let min_height = model.min_height as f32;
+    for (y, (row, out)) in depth
+        .as_raw()
+        .chunks_exact(w)
+        .zip(out.chunks_exact_mut(w))
+        .enumerate()
+    {
         surface_row(y as u32, &mut surface);
-        out.extend(row.iter().zip(&surface).map(|(&d, &s)| {
-            if valid_depth(d) {
-                u8::from(s - f64::from(d) > min_height)
-            } else {
-                2
-            }
-        }));
+        // Branch-free: a missing depth compares false and is marked 2.
+        for ((o, &d), &s) in out.iter_mut().zip(row).zip(&surface) {
+            let valid = valid_depth(d);
+            let part = s - d > min_height;
+            *o = u8::from(part & valid) | (u8::from(!valid) << 1);
+        }
     }
     out
 }
@@ -315,26 +321,30 @@ impl LocalSurface {
 
     /// For each pixel column: the two block columns it lies between and the
     /// weight of the second.
-    fn column_weights(&self, width: u32) -> Vec<(usize, usize, f64)> {
+    fn column_weights(&self, width: u32) -> Vec<(usize, usize, f32)> {
         (0..width)
             .map(|x| {
                 let g = self.grid_coordinate(x, self.cols);
                 let x0 = g.floor() as usize;
-                (x0, (x0 + 1).min(self.cols as usize - 1), g - g.floor())
+                (
+                    x0,
+                    (x0 + 1).min(self.cols as usize - 1),
+                    (g - g.floor()) as f32,
+                )
             })
             .collect()
     }
 
     /// The surface along pixel row `y` at each block column, interpolated
     /// between block rows.
-    fn row_line(&self, y: u32, line: &mut [f64]) {
+    fn row_line(&self, y: u32, line: &mut [f32]) {
         let g = self.grid_coordinate(y, self.rows);
         let y0 = g.floor() as u32;
         let y1 = (y0 + 1).min(self.rows - 1);
         let f = g - g.floor();
         let (r0, r1) = ((y0 * self.cols) as usize, (y1 * self.cols) as usize);
         for (c, out) in line.iter_mut().enumerate() {
-            *out = self.grid[r0 + c] * (1.0 - f) + self.grid[r1 + c] * f;
+            *out = (self.grid[r0 + c] * (1.0 - f) + self.grid[r1 + c] * f) as f32;
         }
     }
 

@@ -18,7 +18,8 @@
 //! time. Without `--opening` the gripper is scaled to the part (opening 1.3 ×
 //! the minor axis of its equivalent ellipse, fingers 6 % of its larger side).
 //! `--out` writes an overlay: every sampled candidate (grey: rejected for curvature, orange:
-//! width, red: collision or no opposite point, green: evaluated), the chosen
+//! width, red: collision, no opposite point or no force closure, yellow:
+//! costlier than `accept_cost`, green: evaluated), the chosen
 //! grasp in blue and the open fingers' footprints. `--json` prints the whole
 //! `PlanReport` (without samples) as one JSON object.
 
@@ -194,7 +195,10 @@ fn overlay(gray: &GrayImage, report: &PlanReport, gripper: &Gripper) -> RgbImage
         let colour = match s.rejection {
             Some(Rejection::Curvature) => Rgb([150, 150, 150]),
             Some(Rejection::TooWide | Rejection::TooNarrow) => Rgb([255, 160, 0]),
-            Some(Rejection::Collision | Rejection::NoOpposite) => Rgb([230, 40, 40]),
+            Some(Rejection::Collision | Rejection::NoOpposite | Rejection::NoForceClosure) => {
+                Rgb([230, 40, 40])
+            }
+            Some(Rejection::AboveAcceptCost) => Rgb([200, 200, 60]),
             None => Rgb([60, 200, 60]),
         };
         if let Some(p2) = s.p2 {

@@ -20,12 +20,15 @@ const CONTACT_CLEARANCE: f64 = 1.0;
 /// Counts part pixels under both fingers' swept footprints of the grasp
 /// `p1`–`p2`, sampling the regions at one-pixel spacing; stops counting once
 /// the count exceeds `tolerance` (the answer is then "collision" anyway).
+/// `part_box` (half-open left, top, right, bottom) holds every part pixel:
+/// the footprints are only sampled as far out along the axis as it reaches.
 pub(crate) fn swept_part_pixels(
     raster: &Raster<'_>,
     p1: (f64, f64),
     p2: (f64, f64),
     gripper: &Gripper,
     tolerance: u32,
+    part_box: (i32, i32, i32, i32),
 ) -> u32 {
     let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
     let width = (dx * dx + dy * dy).sqrt();
@@ -40,7 +43,16 @@ pub(crate) fn swept_part_pixels(
     // otherwise sample millions of off-image points).
     let diagonal = f64::from(raster.width).hypot(f64::from(raster.height)) + 1.0;
     let s_from = width / 2.0 + CONTACT_CLEARANCE;
-    let s_to = (gripper.max_opening.max(width) / 2.0 + gripper.finger_depth).min(diagonal);
+    // Beyond the part's box along the axis there is nothing to hit.
+    let (left, top, right, bottom) = part_box;
+    let reach = [(left, top), (right, top), (left, bottom), (right, bottom)]
+        .iter()
+        .map(|&(x, y)| ((f64::from(x) - c.0) * a.0 + (f64::from(y) - c.1) * a.1).abs())
+        .fold(0.0, f64::max)
+        + 1.0;
+    let s_to = (gripper.max_opening.max(width) / 2.0 + gripper.finger_depth)
+        .min(diagonal)
+        .min(reach);
     if s_to <= s_from {
         return 0;
     }
@@ -112,7 +124,7 @@ mod tests {
         let bar = image(&[(50, 20, 20, 40)]);
         let r = Raster::new(&bar);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000),
+            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
             0
         );
         // A 3×3 post between the open finger (|s| >= 20) and the contact
@@ -120,21 +132,21 @@ mod tests {
         let post = image(&[(50, 20, 20, 40), (73, 39, 3, 3)]);
         let r = Raster::new(&post);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000),
+            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
             9
         );
         // The same post beyond the finger's outer face (s > 20 + 6) is free.
         let far = image(&[(50, 20, 20, 40), (88, 39, 3, 3)]);
         let r = Raster::new(&far);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000),
+            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
             0
         );
         // Outside the finger's width (|t| > 4) too.
         let aside = image(&[(50, 20, 20, 40), (73, 46, 3, 3)]);
         let r = Raster::new(&aside);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000),
+            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
             0
         );
     }

@@ -35,6 +35,13 @@ pub struct PlannerConfig {
     /// Stop after the first level whose best grasp is acceptable (default
     /// true). Off, every level up to `max_level` is evaluated.
     pub early_stop: bool,
+    /// After the levels, refine (default true): the best grasp over every
+    /// boundary pixel, by branch and bound from the levels' result (a
+    /// candidate is dropped as soon as its line's centre distance alone
+    /// makes it costlier than what it would have to beat), so the grasp is
+    /// the exhaustive plan's at a fraction of its time. Off, the plan is the
+    /// thesis' quadtree alone.
+    pub refine: bool,
     /// A window is kept if at least this fraction of its pixels are boundary
     /// (default 0.0: any boundary pixel keeps it, so no boundary is lost). The
     /// thesis' 5 % rule drops every window wider than about 20 px that a thin
@@ -68,6 +75,7 @@ impl Default for PlannerConfig {
             accept_cost: 0.7,
             max_level: 5,
             early_stop: true,
+            refine: false,
             min_occupancy: 0.0,
             max_curvature: 0.25,
             friction: 0.5,

@@ -23,6 +23,12 @@ pub enum GraspError {
         /// Why it is invalid.
         reason: String,
     },
+    /// A grasp given to [`crate::verify_grasp`] is not one (non-finite contacts).
+    #[error("invalid grasp: {reason}")]
+    InvalidGrasp {
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The centroid has a NaN or infinite coordinate.
     #[error("centroid ({u}, {v}) is not finite")]
     InvalidCentroid {

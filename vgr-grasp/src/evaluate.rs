@@ -65,7 +65,7 @@ impl<'a> Context<'a> {
     /// mean over the boundary pixels of its 3×3 neighbourhood, which steadies
     /// the per-pixel value (a one-degree error moves the line 1.7 px at
     /// 100 px); the pixel's own value if the mean is undefined.
-    fn normal(&self, p: (i32, i32)) -> f64 {
+    pub(crate) fn normal(&self, p: (i32, i32)) -> f64 {
         let mut sum = AxialSum::default();
         for y in p.1 - 1..=p.1 + 1 {
             for x in p.0 - 1..=p.0 + 1 {
@@ -80,58 +80,174 @@ impl<'a> Context<'a> {
     }
 }
 
-pub(crate) type Dropped = (Rejection, Option<(i32, i32)>);
+/// How far around a contact its normal cone reaches, px: the boundary
+/// pixels within this (Chebyshev) distance give the spread that refuses a
+/// vertex and the normals the friction cone must hold.
+pub(crate) const CONE_RADIUS: i32 = 3;
+
+impl Context<'_> {
+    /// The normal cone at contact `p`: the coded normals of the boundary
+    /// pixels within [`CONE_RADIUS`] and their axial statistics. On an edge
+    /// the normals agree; at a vertex they span both edges (the 3×3 mean
+    /// there points along the bisector, which hides the vertex).
+    fn cone(&self, p: (i32, i32)) -> Cone {
+        let mut cone = Cone::default();
+        for y in p.1 - CONE_RADIUS..=p.1 + CONE_RADIUS {
+            for x in p.0 - CONE_RADIUS..=p.0 + CONE_RADIUS {
+                let g = self.raster.get(x, y);
+                if crate::raster::is_boundary_level(g) {
+                    cone.sum.add(&self.table, g);
+                    cone.levels[cone.n] = g;
+                    cone.n += 1;
+                }
+            }
+        }
+        cone
+    }
+
+    /// The largest angle between a normal of `cone` and the axial direction
+    /// `line`, rad in `[0, π/2]`.
+    fn worst_angle(&self, cone: &Cone, line: f64) -> f64 {
+        // Axial angles compare as doubled angles: cos 2(θ − line) is the dot
+        // product of the doubled unit vectors, smallest for the worst normal.
+        let (sin2l, cos2l) = (2.0 * line).sin_cos();
+        let worst_dot = cone.levels[..cone.n]
+            .iter()
+            .map(|&g| {
+                self.table.cos2[usize::from(g)] * cos2l + self.table.sin2[usize::from(g)] * sin2l
+            })
+            .fold(1.0f64, f64::min);
+        worst_dot.clamp(-1.0, 1.0).acos() / 2.0
+    }
+}
+
+/// The normals around a contact (see [`Context::cone`]).
+struct Cone {
+    sum: AxialSum,
+    levels: [u8; CONE_PIXELS],
+    n: usize,
+}
+
+/// Pixels in a cone's square.
+const CONE_PIXELS: usize = ((2 * CONE_RADIUS + 1) * (2 * CONE_RADIUS + 1)) as usize;
+
+impl Default for Cone {
+    fn default() -> Self {
+        Self {
+            sum: AxialSum::default(),
+            levels: [0; CONE_PIXELS],
+            n: 0,
+        }
+    }
+}
+
+/// Why a candidate gave no grasp: its rejection (`None`: pruned, it could
+/// not have cost less than the bound), and the opposite contact when the
+/// search got that far.
+pub(crate) type Dropped = (Option<Rejection>, Option<(i32, i32)>);
 
 /// The features of a candidate in the pseudocode's order, each able to
 /// reject it: the grasp it would be, or why not (with the opposite contact
 /// when the search got that far).
+///
+/// `window` is the quadtree window that sampled `p1`: its normals' spread
+/// is the thesis' cheap first test (§5.4). The exhaustive reference and the
+/// refinement pass `None`. Every feature of the grasp itself depends on the
+/// contacts alone, not on the level that found them (derived: so that
+/// evaluating every boundary pixel is truly the reference for the sampled
+/// planner, whose candidates are a subset).
+///
+/// `bound`: a candidate that provably costs at least this much is dropped
+/// as soon as that is known (pass ∞ to evaluate everything).
 pub(crate) fn features(
     ctx: &Context<'_>,
     p1: (i32, i32),
-    w: &Window,
+    window: Option<&Window>,
     level: u8,
+    bound: f64,
 ) -> Result<Grasp, Dropped> {
+    let reject = |why: Rejection, p2: Option<(i32, i32)>| Err((Some(why), p2));
     let cfg = &ctx.config;
     // 1. Curvature of the window: the cheap test that drops most.
-    let curvature = w.normals.std_dev();
-    if curvature > cfg.max_curvature {
-        return Err((Rejection::Curvature, None));
+    if window.is_some_and(|w| w.normals.std_dev() > cfg.max_curvature) {
+        return reject(Rejection::Curvature, None);
     }
     // 2. Opposite contact along the inward normal. (The pseudocode takes the
     // centre distance first; it rejects nothing, so it is computed below on
     // the final line p1–p2.)
     let n1 = ctx.normal(p1);
     let Some(d) = inward_normal(&ctx.raster, p1, n1) else {
-        return Err((Rejection::NoOpposite, None));
+        return reject(Rejection::NoOpposite, None);
     };
+    // The centre distance is measured to the closing line, the inward normal
+    // through p1 (the final contacts lie on it up to a pixel's rounding), so
+    // it is known before the opposite search and bounds the cost from below:
+    // every cost term is non-negative.
+    let center_distance = closing_line_distance(ctx.centroid, p1, d);
+    let center_term = cfg.center_weight * center_distance / ctx.radius;
+    if center_term >= bound {
+        return Err((None, None));
+    }
+    // p1's normal cone: a vertex is refused here, and its spread tightens
+    // the bound before the search (the curvature term is the larger spread
+    // of the two contacts).
+    let cone1 = ctx.cone(p1);
+    let spread1 = cone1.sum.std_dev();
+    if spread1 > cfg.max_curvature {
+        return reject(Rejection::Curvature, None);
+    }
+    if center_term + cfg.curvature_weight * spread1 / cfg.max_curvature >= bound {
+        return Err((None, None));
+    }
     // Look for the first exit a little past the opening: anything beyond is
     // too wide whatever it is.
     let limit = (ctx.gripper.max_opening.ceil() as i32).saturating_add(2);
     let q = match find_opposite(&ctx.raster, p1, d, limit) {
         Opposite::Contact(q) => q,
-        Opposite::BeyondLimit(q) => return Err((Rejection::TooWide, Some(q))),
+        Opposite::BeyondLimit(q) => return reject(Rejection::TooWide, Some(q)),
     };
     let Some(p2) = snap_to_boundary(&ctx.raster, p1, d, q) else {
-        return Err((Rejection::NoOpposite, Some(q)));
+        return reject(Rejection::NoOpposite, Some(q));
     };
     // 3. Width against the gripper.
     let (a, b) = (to_f64(p1), to_f64(p2));
     let width = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
     if width > ctx.gripper.max_opening {
-        return Err((Rejection::TooWide, Some(p2)));
+        return reject(Rejection::TooWide, Some(p2));
     }
     if width < ctx.gripper.min_opening || width == 0.0 {
-        return Err((Rejection::TooNarrow, Some(p2)));
+        return reject(Rejection::TooNarrow, Some(p2));
     }
-    // 4. Parallelism, centre distance, cost (Eq. 29).
+    let axis = ((b.0 - a.0) / width, (b.1 - a.1) / width);
+    // With the parallelism term (two 3×3 normals) the bound tightens before
+    // the normal cones are read.
     let n2 = ctx.normal(p2);
     let parallelism = axial_difference(n1, n2);
-    let axis = ((b.0 - a.0) / width, (b.1 - a.1) / width);
-    let center_distance = ((ctx.centroid.0 - a.0) * axis.1 - (ctx.centroid.1 - a.1) * axis.0).abs();
-    let cost = cfg.curvature_weight * curvature / cfg.max_curvature
-        + cfg.parallelism_weight * parallelism / ctx.friction_angle
-        + cfg.center_weight * center_distance / ctx.radius;
+    let lower = center_term + cfg.parallelism_weight * parallelism / ctx.friction_angle;
+    if lower >= bound {
+        return Err((None, Some(p2)));
+    }
+    // Snapping may move p2 off the searched ray: the segment between the
+    // final contacts must itself stay inside the part.
+    if !segment_inside(&ctx.raster, p1, p2) {
+        return reject(Rejection::NoOpposite, Some(p2));
+    }
+    // 4. Both contacts' normal cones: no vertex, and the line inside every
+    // normal's friction cone.
     let line = axis.1.atan2(axis.0);
+    let cone2 = ctx.cone(p2);
+    let curvature = spread1.max(cone2.sum.std_dev());
+    if curvature > cfg.max_curvature {
+        return reject(Rejection::Curvature, Some(p2));
+    }
+    let worst = ctx
+        .worst_angle(&cone1, line)
+        .max(ctx.worst_angle(&cone2, line));
+    if worst > ctx.friction_angle {
+        return reject(Rejection::NoForceClosure, Some(p2));
+    }
+    // 5. The cost (Eq. 29).
+    let cost = cfg.curvature_weight * curvature / cfg.max_curvature + lower;
     Ok(Grasp {
         p1: a,
         p2: b,
@@ -143,8 +259,34 @@ pub(crate) fn features(
         parallelism,
         center_distance,
         level,
-        force_closure: axial_difference(line, n1) <= ctx.friction_angle
-            && axial_difference(line, n2) <= ctx.friction_angle,
+        force_closure: true,
+    })
+}
+
+/// Distance from `c` to the line through `p` along unit `d`, px.
+pub(crate) fn closing_line_distance(c: (f64, f64), p: (i32, i32), d: (f64, f64)) -> f64 {
+    ((c.0 - f64::from(p.0)) * d.1 - (c.1 - f64::from(p.1)) * d.0).abs()
+}
+
+/// True when every pixel of the 8-connected digital segment p1 → p2 (the
+/// pixel nearest each of `max(|Δx|, |Δy|)` equal steps, in 16.16 fixed
+/// point as `opposite::Ray`) is part.
+fn segment_inside(raster: &crate::raster::Raster<'_>, p1: (i32, i32), p2: (i32, i32)) -> bool {
+    let (dx, dy) = (i64::from(p2.0 - p1.0), i64::from(p2.1 - p1.1));
+    let steps = dx.abs().max(dy.abs());
+    if steps < 2 {
+        return true;
+    }
+    let (sx, sy) = ((dx << 16) / steps, (dy << 16) / steps);
+    let half = 1i64 << 15;
+    let (mut x, mut y) = (
+        (i64::from(p1.0) << 16) + half,
+        (i64::from(p1.1) << 16) + half,
+    );
+    (1..steps).all(|_| {
+        x += sx;
+        y += sy;
+        raster.is_part((x >> 16) as i32, (y >> 16) as i32)
     })
 }
 

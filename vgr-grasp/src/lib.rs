@@ -62,6 +62,7 @@
 //!
 //! Pure: no files, clocks, threads or printing.
 
+mod audit;
 pub mod benchmark;
 mod collision;
 mod config;
@@ -74,6 +75,7 @@ mod quadtree;
 mod raster;
 mod report;
 
+pub use audit::{AuditCheck, CheckKind, GraspAudit, verify_grasp};
 pub use config::{MAX_LEVEL, PlannerConfig};
 pub use error::GraspError;
 pub use gripper::{Gripper, MAX_GRIPPER_PX};

@@ -7,8 +7,9 @@ use vgr_vision::BoundaryImage;
 use crate::collision::swept_part_pixels;
 use crate::config::PlannerConfig;
 use crate::error::GraspError;
-use crate::evaluate::{Context, features, to_f64};
+use crate::evaluate::{Context, closing_line_distance, features, to_f64};
 use crate::gripper::Gripper;
+use crate::opposite::inward_normal;
 use crate::quadtree::{Level, Window, midline_samples};
 use crate::report::{Grasp, LevelStats, PlanReport, Rejection, Rejections, Sample};
 
@@ -82,12 +83,13 @@ pub fn plan_grasp(
             candidates: 0,
             rejections: Rejections::default(),
             best_cost: None,
+            collision_checks: 0,
         };
         for w in lv.windows() {
             stats.boundary_windows += 1;
             for p in midline_samples(&ctx.raster, &w).into_iter().flatten() {
                 stats.candidates += 1;
-                if let Some(why) = run.evaluate(&ctx, p, &w, level) {
+                if let Some(why) = run.evaluate(&ctx, p, Some(&w), level) {
                     stats.rejections.add(why);
                 }
             }
@@ -98,6 +100,9 @@ pub fn plan_grasp(
             break;
         }
         parent = Some(lv);
+    }
+    if config.refine {
+        run.refine(&ctx);
     }
     Ok(run.finish())
 }
@@ -151,11 +156,11 @@ pub fn plan_exhaustive(
         candidates: 0,
         rejections: Rejections::default(),
         best_cost: None,
+        collision_checks: 0,
     };
     for p in &ctx.set.pixels {
-        let w = finest.window_of(&ctx.set, p.x, p.y);
         stats.candidates += 1;
-        if let Some(why) = run.evaluate(&ctx, (p.x, p.y), &w, config.max_level) {
+        if let Some(why) = run.evaluate(&ctx, (p.x, p.y), None, config.max_level) {
             stats.rejections.add(why);
         }
     }
@@ -213,15 +218,28 @@ impl Run {
         &mut self,
         ctx: &Context<'_>,
         p: (i32, i32),
-        w: &Window,
+        w: Option<&Window>,
         level: u8,
     ) -> Option<Rejection> {
-        let (outcome, p2) = match features(ctx, p, w, level) {
+        self.evaluate_below(ctx, p, w, level, f64::INFINITY)
+    }
+
+    /// [`Run::evaluate`], dropping without a rejection a candidate that
+    /// provably costs at least `bound`.
+    fn evaluate_below(
+        &mut self,
+        ctx: &Context<'_>,
+        p: (i32, i32),
+        w: Option<&Window>,
+        level: u8,
+        bound: f64,
+    ) -> Option<Rejection> {
+        let (outcome, p2) = match features(ctx, p, w, level, bound) {
             Ok(grasp) => {
                 self.pending.push((grasp, self.samples.len()));
                 (None, Some(grasp.p2))
             }
-            Err((why, p2)) => (Some(why), p2.map(to_f64)),
+            Err((why, p2)) => (why, p2.map(to_f64)),
         };
         if self.record {
             self.samples.push(Sample {
@@ -258,8 +276,16 @@ impl Run {
                 break;
             }
             let tolerance = ctx.config.collision_tolerance;
-            if swept_part_pixels(&ctx.raster, grasp.p1, grasp.p2, &ctx.gripper, tolerance)
-                > tolerance
+            let part_box = (ctx.set.left, ctx.set.top, ctx.set.right, ctx.set.bottom);
+            stats.collision_checks += 1;
+            if swept_part_pixels(
+                &ctx.raster,
+                grasp.p1,
+                grasp.p2,
+                &ctx.gripper,
+                tolerance,
+                part_box,
+            ) > tolerance
             {
                 stats.rejections.add(Rejection::Collision);
                 if let Some(s) = self.samples.get_mut(sample).filter(|_| self.record) {
@@ -276,6 +302,67 @@ impl Run {
         }
         self.pending = pending;
         stats.best_cost = self.best.map(|g| g.cost);
+    }
+
+    /// The cost a refinement candidate has to beat: the best acceptable
+    /// grasp's, or `accept_cost` while there is none. (The ranked retries
+    /// are the levels' and the improvements found; the refinement does not
+    /// look for more alternatives, which would keep the bar at
+    /// `accept_cost` and prune nothing.)
+    fn bar(&self) -> f64 {
+        self.ranked.first().map_or(self.accept_cost, |g| g.cost)
+    }
+
+    /// The refinement (see [`PlannerConfig::refine`]): every boundary pixel
+    /// as the first contact, by branch and bound against the bar (the best
+    /// acceptable cost so far). Every cost term is non-negative, so each
+    /// term computed bounds a candidate's cost from below: the centre
+    /// distance of its closing line (known before the opposite search), then
+    /// the spread of p1's normals, then the parallelism; a candidate whose
+    /// bound reaches the bar is dropped there, before its costlier checks.
+    /// The pixels are visited in order of that centre distance, so good
+    /// grasps come early, each improvement (collision-checked at once)
+    /// lowers the bar, and the loop ends at the first pixel whose centre
+    /// distance alone reaches it. The best acceptable grasp is the
+    /// exhaustive plan's. Its work is reported as one more [`LevelStats`]
+    /// entry, level 0.
+    fn refine(&mut self, ctx: &Context<'_>) {
+        let mut stats = LevelStats {
+            level: 0,
+            windows: 0,
+            boundary_windows: 0,
+            candidates: 0,
+            rejections: Rejections::default(),
+            best_cost: None,
+            collision_checks: 0,
+        };
+        let mut order: Vec<(f64, (i32, i32))> = ctx
+            .set
+            .pixels
+            .iter()
+            .filter_map(|p| {
+                let p = (p.x, p.y);
+                let d = inward_normal(&ctx.raster, p, ctx.normal(p))?;
+                Some((closing_line_distance(ctx.centroid, p, d), p))
+            })
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let scale = ctx.config.center_weight / ctx.radius;
+        for (distance, p) in order {
+            // A hair above the bar, so that a tie at the bar still counts.
+            let bound = self.bar() + 1e-12;
+            if scale * distance >= bound {
+                break;
+            }
+            stats.candidates += 1;
+            if let Some(why) = self.evaluate_below(ctx, p, None, 0, bound) {
+                stats.rejections.add(why);
+            }
+            if !self.pending.is_empty() {
+                self.resolve(ctx, &mut stats);
+            }
+        }
+        self.levels.push(stats);
     }
 
     /// Inserts in cost order (stable: equal costs keep discovery order),

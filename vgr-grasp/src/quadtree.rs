@@ -189,13 +189,6 @@ impl Level {
             normals: self.stats[(j * self.n + i) as usize],
         }
     }
-
-    /// The window containing pixel (x, y) of the root box.
-    pub fn window_of(&self, set: &BoundarySet, x: i32, y: i32) -> Window {
-        let i = cell_index(x - set.left, set.right - set.left, self.n);
-        let j = cell_index(y - set.top, set.bottom - set.top, self.n);
-        self.window(i, j)
-    }
 }
 
 /// The grid cell holding offset `d` (0 <= d < span) when `[0, span)` is cut

@@ -27,7 +27,9 @@ pub struct Grasp {
     pub curvature: f64,
     /// Angle between the two contact normals, rad, in `[0, π/2]`.
     pub parallelism: f64,
-    /// Perpendicular distance from the centroid to the grasp line, px.
+    /// Perpendicular distance from the centroid to the closing line (p1's
+    /// inward normal, along which p2 was found: the contacts lie on it up to
+    /// a pixel's rounding), px.
     pub center_distance: f64,
     /// Quadtree level that sampled p1 (for `plan_exhaustive`: `max_level`,
     /// whose windows give the curvature).
@@ -85,11 +87,16 @@ impl Grasp {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Rejection {
-    /// Its window's normals spread more than `max_curvature`.
+    /// Its quadtree window's normals, or the normals around either contact,
+    /// spread more than `max_curvature` (a contact on a vertex).
     Curvature,
-    /// No valid opposite contact: the inward side is ambiguous, or the line's
-    /// first exit is not on the boundary.
+    /// No valid opposite contact: the inward side is ambiguous, the line's
+    /// first exit is not on the boundary, or the segment between the final
+    /// contacts leaves the part.
     NoOpposite,
+    /// The grasp line leaves the friction cone of a normal around either
+    /// contact: the fingers would slide.
+    NoForceClosure,
     /// The part is wider than the gripper's `max_opening` there.
     TooWide,
     /// The part is narrower than the gripper's `min_opening` there.
@@ -97,6 +104,10 @@ pub enum Rejection {
     /// A finger's footprint (open, or closing) covers part pixels beyond the
     /// collision tolerance.
     Collision,
+    /// It passed every check but costs more than `accept_cost` (its
+    /// collision is checked only if it would be the best, see
+    /// [`PlanReport::best`]).
+    AboveAcceptCost,
 }
 
 /// Rejection counts by reason.
@@ -107,12 +118,16 @@ pub struct Rejections {
     pub curvature: usize,
     /// No valid opposite point.
     pub no_opposite: usize,
+    /// Not force closure.
+    pub no_force_closure: usize,
     /// Wider than the gripper.
     pub too_wide: usize,
     /// Narrower than the gripper's minimum.
     pub too_narrow: usize,
     /// Collision.
     pub collision: usize,
+    /// Costlier than `accept_cost`.
+    pub above_accept_cost: usize,
 }
 
 impl Rejections {
@@ -121,9 +136,15 @@ impl Rejections {
         match why {
             Rejection::Curvature => self.curvature = self.curvature.saturating_add(1),
             Rejection::NoOpposite => self.no_opposite = self.no_opposite.saturating_add(1),
+            Rejection::NoForceClosure => {
+                self.no_force_closure = self.no_force_closure.saturating_add(1);
+            }
             Rejection::TooWide => self.too_wide = self.too_wide.saturating_add(1),
             Rejection::TooNarrow => self.too_narrow = self.too_narrow.saturating_add(1),
             Rejection::Collision => self.collision = self.collision.saturating_add(1),
+            Rejection::AboveAcceptCost => {
+                self.above_accept_cost = self.above_accept_cost.saturating_add(1);
+            }
         }
     }
 
@@ -131,9 +152,13 @@ impl Rejections {
     pub fn merge(&mut self, other: &Rejections) {
         self.curvature = self.curvature.saturating_add(other.curvature);
         self.no_opposite = self.no_opposite.saturating_add(other.no_opposite);
+        self.no_force_closure = self.no_force_closure.saturating_add(other.no_force_closure);
         self.too_wide = self.too_wide.saturating_add(other.too_wide);
         self.too_narrow = self.too_narrow.saturating_add(other.too_narrow);
         self.collision = self.collision.saturating_add(other.collision);
+        self.above_accept_cost = self
+            .above_accept_cost
+            .saturating_add(other.above_accept_cost);
     }
 
     /// Width rejections, either way.
@@ -143,9 +168,15 @@ impl Rejections {
 
     /// All rejections.
     pub fn total(&self) -> usize {
-        [self.no_opposite, self.width(), self.collision]
-            .into_iter()
-            .fold(self.curvature, usize::saturating_add)
+        [
+            self.no_opposite,
+            self.no_force_closure,
+            self.width(),
+            self.collision,
+            self.above_accept_cost,
+        ]
+        .into_iter()
+        .fold(self.curvature, usize::saturating_add)
     }
 
     /// The most frequent reason (ties go to the earlier reason in
@@ -154,9 +185,11 @@ impl Rejections {
         let counts = [
             (Rejection::Curvature, self.curvature),
             (Rejection::NoOpposite, self.no_opposite),
+            (Rejection::NoForceClosure, self.no_force_closure),
             (Rejection::TooWide, self.too_wide),
             (Rejection::TooNarrow, self.too_narrow),
             (Rejection::Collision, self.collision),
+            (Rejection::AboveAcceptCost, self.above_accept_cost),
         ];
         counts
             .iter()
@@ -176,7 +209,8 @@ impl Rejections {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LevelStats {
-    /// Level, 1-based (level `L` is a `2^(L+1)`-a-side grid over the part).
+    /// Level, 1-based (level `L` is a `2^(L+1)`-a-side grid over the part);
+    /// 0 for the refinement pass (`PlannerConfig::refine`).
     pub level: u8,
     /// Windows examined: the children of the windows kept one level up.
     pub windows: usize,
@@ -190,6 +224,9 @@ pub struct LevelStats {
     /// Lowest cost of a collision-free grasp found up to and including this
     /// level (acceptable or not); `None` before any.
     pub best_cost: Option<f64>,
+    /// Collision checks run (each samples the fingers' swept footprints).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub collision_checks: usize,
 }
 
 /// One evaluated candidate, for drawing (the left panels of Figs. 34–39).

@@ -137,6 +137,7 @@ fn rejection_totals_of_huge_counts_saturate() {
         candidates: usize::MAX,
         rejections: r,
         best_cost: None,
+        collision_checks: 0,
     };
     let report = PlanReport {
         grasp: None,

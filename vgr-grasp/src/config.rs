@@ -3,6 +3,22 @@
 
 use crate::error::{GraspError, check_min, config_error};
 
+/// Most retries [`crate::PlanReport::ranked`] may keep
+/// ([`PlannerConfig::max_ranked`]): each insertion scans the list.
+pub const MAX_RANKED: usize = 256;
+
+/// Most candidates one [`crate::plan_grasp`] evaluates, over all its levels
+/// and the refinement: a bound on its work whatever the configuration. The
+/// thesis' five levels sample at most 10 912 (Table 6), so only deeper
+/// levels on large parts reach it; the plan then stops and says so in
+/// [`crate::PlanReport::work_limited`]. At a few microseconds a candidate
+/// this keeps any plan on a 640 × 480 image within tens of milliseconds.
+pub const MAX_CANDIDATES: usize = 32_768;
+
+/// Most collision checks one [`crate::plan_grasp`] runs (each samples the
+/// fingers' swept footprints, clipped to the part's box).
+pub const MAX_COLLISION_CHECKS: usize = 2_048;
+
 /// Deepest quadtree level accepted (level 5 is the deepest of Table 6; a
 /// level-`L` grid has `2^(L+1)` windows a side, so level 8 is 512×512).
 pub const MAX_LEVEL: u8 = 8;
@@ -59,7 +75,7 @@ pub struct PlannerConfig {
     /// grasp counts as a collision (default 4: quantised angles leave slivers).
     pub collision_tolerance: u32,
     /// How many acceptable, collision-free grasps [`crate::PlanReport::ranked`]
-    /// keeps for retries (default 8; at least 1).
+    /// keeps for retries (default 8; `1..=MAX_RANKED`).
     pub max_ranked: usize,
     /// Record every evaluated candidate in [`crate::PlanReport::samples`]
     /// (default true; turn off to save the allocation).
@@ -115,8 +131,11 @@ impl PlannerConfig {
                 format!("{} is not in 1..={MAX_LEVEL}", self.max_level),
             ));
         }
-        if self.max_ranked == 0 {
-            return Err(config_error("max_ranked", "must be at least 1".into()));
+        if !(1..=MAX_RANKED).contains(&self.max_ranked) {
+            return Err(config_error(
+                "max_ranked",
+                format!("{} is not in 1..={MAX_RANKED}", self.max_ranked),
+            ));
         }
         Ok(())
     }

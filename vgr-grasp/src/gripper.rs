@@ -34,6 +34,46 @@ impl Gripper {
         }
     }
 
+    /// A gripper measured in millimetres, seen at `px_per_mm` image pixels
+    /// per millimetre (the camera's scale at the height of the grasp: for a
+    /// pinhole camera, focal length in pixels over the distance to the part's
+    /// top).
+    ///
+    /// # Errors
+    /// [`GraspError::InvalidGripper`] for a scale that is not finite and
+    /// positive, or a converted gripper that [`Gripper::validate`] refuses.
+    ///
+    /// ```
+    /// use vgr_grasp::Gripper;
+    /// // A 0–80 mm jaw with 12 × 8 mm finger pads, at 2.5 px/mm.
+    /// let g = Gripper::from_mm(0.0, 80.0, 12.0, 8.0, 2.5)?;
+    /// assert_eq!((g.max_opening, g.finger_width, g.finger_depth), (200.0, 30.0, 20.0));
+    /// assert!(Gripper::from_mm(0.0, 80.0, 12.0, 8.0, f64::NAN).is_err());
+    /// # Ok::<(), vgr_grasp::GraspError>(())
+    /// ```
+    pub fn from_mm(
+        min_opening_mm: f64,
+        max_opening_mm: f64,
+        finger_width_mm: f64,
+        finger_depth_mm: f64,
+        px_per_mm: f64,
+    ) -> Result<Self, GraspError> {
+        if !(px_per_mm.is_finite() && px_per_mm > 0.0) {
+            return Err(gripper_error(
+                "px_per_mm",
+                format!("must be finite and positive, got {px_per_mm}"),
+            ));
+        }
+        let g = Self::new(
+            min_opening_mm * px_per_mm,
+            max_opening_mm * px_per_mm,
+            finger_width_mm * px_per_mm,
+            finger_depth_mm * px_per_mm,
+        );
+        g.validate()?;
+        Ok(g)
+    }
+
     /// Checks every field: finite, openings `0 <= min <= max`, `max > 0`,
     /// finger sizes at least one pixel.
     pub fn validate(&self) -> Result<(), GraspError> {

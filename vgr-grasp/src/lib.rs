@@ -3,10 +3,13 @@
 //! search along the surface normal, and a gripper collision window — with no
 //! model of the part and no curve fitting.
 //!
-//! Entry points: [`plan_grasp`] (the quadtree planner with early stop) and
-//! [`plan_exhaustive`] (the same evaluation on every boundary pixel: the
-//! quality reference). Both take a [`Gripper`] measured in image pixels and a
-//! [`PlannerConfig`], and return a [`PlanReport`].
+//! Entry points: [`plan_grasp`] (the quadtree planner with early stop, and an
+//! optional branch-and-bound refinement) and [`plan_exhaustive`] (the same
+//! evaluation on every boundary pixel: the quality reference). Both take a
+//! [`Gripper`] measured in image pixels (or [`Gripper::from_mm`]) and a
+//! [`PlannerConfig`], and return a [`PlanReport`]. [`verify_grasp`] audits
+//! any grasp against the part's mask with geometry of its own, and
+//! [`benchmark`] scores grasps as the grasp-detection literature does.
 //!
 //! # Conventions
 //!
@@ -37,15 +40,29 @@
 //!    on its horizontal midline: at most 32, 128, 512, 2048, 8192 points at
 //!    levels 1..5 (Table 6).
 //! 2. Node evaluation (§5.4) in the pseudocode's order, each step able to
-//!    reject: curvature (circular standard deviation of the doubled normal
-//!    angles in the window, so 0 and π agree), opposite contact, width,
-//!    parallelism and centre distance, cost; the collision check runs last,
-//!    only on candidates that would become the best or a ranked retry.
+//!    reject: the window's curvature (circular standard deviation of the
+//!    doubled normal angles in it, so 0 and π agree), opposite contact,
+//!    width, the segment between the final contacts inside the part, each
+//!    contact's normal cone (the normals within 3 px: a spread beyond
+//!    `max_curvature` is a vertex, refused; the line must lie in every
+//!    normal's friction cone), parallelism and centre distance, cost; the
+//!    collision check runs last, only on candidates that would become the
+//!    best or a ranked retry.
 //! 3. Opposite contact (§5.4.1.1): binary search along the inward normal for
 //!    an inside→outside transition, then a check that the line does not leave
 //!    the part before it (Fig. 15), continuing from the first gap: the result
 //!    is exactly the first exit a pixel-by-pixel walk finds.
 //! 4. Early stop (§5.2) after the first level with an acceptable grasp.
+//! 5. Optionally ([`PlannerConfig::refine`]) a branch and bound over every
+//!    boundary pixel against the best cost found, which ends at the
+//!    exhaustive plan's best grasp.
+//!
+//! Work is bounded whatever the configuration: at most [`MAX_CANDIDATES`]
+//! candidates and [`MAX_COLLISION_CHECKS`] collision checks per plan (each
+//! clipped to the part's box), [`MAX_RANKED`] retries, so no plan on a
+//! 640 × 480 image takes more than a few tens of milliseconds (measured: a
+//! 460 px disc with 16 384 px fingers at level 8, 40 ms; salt-and-pepper
+//! noise with every threshold at 10³⁰⁰, 47 ms, reported `work_limited`).
 //!
 //! Where the thesis is open or garbled, this crate decided:
 //! - the cost's scales (Eq. 29 gives only "a cost of 1 is marginal"):
@@ -56,9 +73,17 @@
 //!   with a one-pixel boundary it would drop most coarse windows;
 //! - one sample per midline (the crossing nearest the window centre), so a
 //!   level never exceeds Table 6's counts;
-//! - the contact normal is the axial mean of the 3×3 boundary neighbourhood;
-//! - the exhaustive reference takes each pixel's curvature from its
-//!   `max_level` window.
+//! - the contact normal is the axial mean of the 3×3 boundary neighbourhood
+//!   (for the search direction and the parallelism);
+//! - the cost's curvature is the larger spread of the two contacts' normal
+//!   cones and its centre distance is measured to the closing line (p1's
+//!   inward normal), so a grasp's cost depends on its contacts alone, not on
+//!   the window that sampled it (derived: the thesis takes the window's
+//!   spread, which made the same grasp cost differently at each level and
+//!   let the sampled planner beat the "exhaustive" one); the window's spread
+//!   stays the quadtree's first, cheap test;
+//! - a grasp must be force closure under the normal cones (the thesis only
+//!   reports it): a grasp whose fingers would slide is not returned.
 //!
 //! Pure: no files, clocks, threads or printing.
 
@@ -76,7 +101,7 @@ mod raster;
 mod report;
 
 pub use audit::{AuditCheck, CheckKind, GraspAudit, verify_grasp};
-pub use config::{MAX_LEVEL, PlannerConfig};
+pub use config::{MAX_CANDIDATES, MAX_COLLISION_CHECKS, MAX_LEVEL, MAX_RANKED, PlannerConfig};
 pub use error::GraspError;
 pub use gripper::{Gripper, MAX_GRIPPER_PX};
 pub use planner::{plan_exhaustive, plan_grasp};

@@ -5,7 +5,7 @@
 use vgr_vision::BoundaryImage;
 
 use crate::collision::swept_part_pixels;
-use crate::config::PlannerConfig;
+use crate::config::{MAX_CANDIDATES, MAX_COLLISION_CHECKS, PlannerConfig};
 use crate::error::GraspError;
 use crate::evaluate::{Context, closing_line_distance, features, to_f64};
 use crate::gripper::Gripper;
@@ -85,9 +85,12 @@ pub fn plan_grasp(
             best_cost: None,
             collision_checks: 0,
         };
-        for w in lv.windows() {
+        'windows: for w in lv.windows() {
             stats.boundary_windows += 1;
             for p in midline_samples(&ctx.raster, &w).into_iter().flatten() {
+                if !run.budget_left() {
+                    break 'windows;
+                }
                 stats.candidates += 1;
                 if let Some(why) = run.evaluate(&ctx, p, Some(&w), level) {
                     stats.rejections.add(why);
@@ -96,21 +99,25 @@ pub fn plan_grasp(
         }
         run.resolve(&ctx, &mut stats);
         run.levels.push(stats);
-        if config.early_stop && run.has_acceptable() {
+        if (config.early_stop && run.has_acceptable()) || run.work_limited {
             break;
         }
         parent = Some(lv);
     }
-    if config.refine {
+    // A plan that already reached a work cap has no budget to refine.
+    if config.refine && !run.work_limited {
         run.refine(&ctx);
     }
     Ok(run.finish())
 }
 
 /// The quality reference: evaluates every boundary pixel as the first contact,
-/// with the same features, checks and cost as [`plan_grasp`], the curvature
-/// taken from the pixel's window at `max_level`. The report has one
-/// [`LevelStats`] entry (level `max_level`); `early_stop` is ignored.
+/// with the same features, checks and cost as [`plan_grasp`] (which depend on
+/// the contacts alone, not on a quadtree window), so no plan of
+/// [`plan_grasp`] is ever better: its candidates are a subset, its quadtree
+/// windows only drop some. The report has one [`LevelStats`] entry (level
+/// `max_level`); `early_stop` and `refine` are ignored, and so are the work
+/// caps: its work grows with the boundary (about a microsecond a pixel).
 ///
 /// ```
 /// use image::{GrayImage, Luma};
@@ -147,6 +154,8 @@ pub fn plan_exhaustive(
 ) -> Result<PlanReport, GraspError> {
     let ctx = Context::new(image, centroid, gripper, config)?;
     let mut run = Run::new(config);
+    // The reference evaluates everything, whatever it costs.
+    run.capped = false;
     // The finest level's windows, kept or not (every pixel is evaluated).
     let finest = Level::build(&ctx.set, &ctx.table, config.max_level, 0.0, None);
     let mut stats = LevelStats {
@@ -181,6 +190,12 @@ struct Run {
     accept_cost: f64,
     max_ranked: usize,
     record: bool,
+    /// Candidates evaluated and collision checks run so far (the work caps).
+    evaluated: usize,
+    checks: usize,
+    work_limited: bool,
+    /// Whether the caps apply (not to the exhaustive reference).
+    capped: bool,
 }
 
 impl Run {
@@ -194,7 +209,20 @@ impl Run {
             accept_cost: config.accept_cost,
             max_ranked: config.max_ranked,
             record: config.record_samples,
+            evaluated: 0,
+            checks: 0,
+            work_limited: false,
+            capped: true,
         }
+    }
+
+    /// True while the plan may evaluate another candidate; marks the plan
+    /// work-limited when it may not.
+    fn budget_left(&mut self) -> bool {
+        if self.capped && self.evaluated >= MAX_CANDIDATES {
+            self.work_limited = true;
+        }
+        !self.work_limited
     }
 
     fn has_acceptable(&self) -> bool {
@@ -208,6 +236,7 @@ impl Run {
             best: self.best,
             levels: self.levels,
             samples: self.samples,
+            work_limited: self.work_limited,
         }
     }
 
@@ -234,6 +263,7 @@ impl Run {
         level: u8,
         bound: f64,
     ) -> Option<Rejection> {
+        self.evaluated += 1;
         let (outcome, p2) = match features(ctx, p, w, level, bound) {
             Ok(grasp) => {
                 self.pending.push((grasp, self.samples.len()));
@@ -265,7 +295,14 @@ impl Run {
     fn resolve(&mut self, ctx: &Context<'_>, stats: &mut LevelStats) {
         let mut pending = std::mem::take(&mut self.pending);
         pending.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
-        for (grasp, sample) in pending.drain(..) {
+        let mut mark = |run: &mut Run, sample: usize, why: Rejection| {
+            stats.rejections.add(why);
+            if let Some(s) = run.samples.get_mut(sample).filter(|_| run.record) {
+                s.rejection = Some(why);
+            }
+        };
+        let mut queue = pending.drain(..);
+        for (grasp, sample) in queue.by_ref() {
             let cost = grasp.cost;
             let improves_best = self.best.is_none_or(|g| cost < g.cost);
             let enters_ranked = cost <= self.accept_cost
@@ -273,24 +310,29 @@ impl Run {
                     || self.ranked.last().is_some_and(|g| cost < g.cost));
             if !(improves_best || enters_ranked) {
                 // Costs only grow from here and the bars only tighten.
+                if cost > self.accept_cost {
+                    mark(self, sample, Rejection::AboveAcceptCost);
+                }
                 break;
             }
+            if self.capped && self.checks >= MAX_COLLISION_CHECKS {
+                self.work_limited = true;
+                break;
+            }
+            self.checks += 1;
+            stats.collision_checks += 1;
             let tolerance = ctx.config.collision_tolerance;
             let part_box = (ctx.set.left, ctx.set.top, ctx.set.right, ctx.set.bottom);
-            stats.collision_checks += 1;
-            if swept_part_pixels(
+            let swept = swept_part_pixels(
                 &ctx.raster,
                 grasp.p1,
                 grasp.p2,
                 &ctx.gripper,
                 tolerance,
                 part_box,
-            ) > tolerance
-            {
-                stats.rejections.add(Rejection::Collision);
-                if let Some(s) = self.samples.get_mut(sample).filter(|_| self.record) {
-                    s.rejection = Some(Rejection::Collision);
-                }
+            );
+            if swept > tolerance {
+                mark(self, sample, Rejection::Collision);
                 continue;
             }
             if improves_best {
@@ -298,6 +340,16 @@ impl Run {
             }
             if enters_ranked {
                 self.insert_ranked(grasp);
+            } else {
+                // Collision-free, the best so far, but not acceptable.
+                mark(self, sample, Rejection::AboveAcceptCost);
+            }
+        }
+        // The rest were never checked: those above the acceptance cost are
+        // rejected for it whatever their collision.
+        for (grasp, sample) in queue {
+            if grasp.cost > self.accept_cost {
+                mark(self, sample, Rejection::AboveAcceptCost);
             }
         }
         self.pending = pending;
@@ -351,7 +403,7 @@ impl Run {
         for (distance, p) in order {
             // A hair above the bar, so that a tie at the bar still counts.
             let bound = self.bar() + 1e-12;
-            if scale * distance >= bound {
+            if scale * distance >= bound || !self.budget_left() {
                 break;
             }
             stats.candidates += 1;

@@ -23,7 +23,8 @@ pub struct Grasp {
     /// Cost of Eq. 29 (lower is better; acceptable at or below
     /// `PlannerConfig::accept_cost`).
     pub cost: f64,
-    /// Circular standard deviation of the normals in p1's window, rad.
+    /// The larger circular standard deviation of the normals within 3 px of
+    /// either contact, rad (the cost's curvature term).
     pub curvature: f64,
     /// Angle between the two contact normals, rad, in `[0, π/2]`.
     pub parallelism: f64,
@@ -35,7 +36,9 @@ pub struct Grasp {
     /// whose windows give the curvature).
     pub level: u8,
     /// Nguyen's force closure for friction μ: the grasp line lies inside both
-    /// contacts' friction cones (each normal within `atan μ` of the line).
+    /// contacts' friction cones (every normal within 3 px of each contact
+    /// within `atan μ` of the line). Always true for a planned grasp — the
+    /// planner refuses the others — and kept for grasps made elsewhere.
     pub force_closure: bool,
 }
 
@@ -271,6 +274,11 @@ pub struct PlanReport {
         serde(default, skip_serializing_if = "Vec::is_empty")
     )]
     pub samples: Vec<Sample>,
+    /// The plan reached a work cap ([`crate::MAX_CANDIDATES`] evaluated
+    /// candidates or [`crate::MAX_COLLISION_CHECKS`] collision checks) and
+    /// stopped early: the result is the best of what it evaluated.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub work_limited: bool,
 }
 
 impl PlanReport {

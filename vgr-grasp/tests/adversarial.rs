@@ -77,7 +77,7 @@ proptest! {
         max_open in prop_oneof![1.0f64..60.0, Just(16384.0)],
         finger in prop_oneof![1.0f64..20.0, Just(16384.0)],
         tolerance in prop_oneof![0u32..5, Just(u32::MAX)],
-        max_ranked in prop_oneof![1usize..4, Just(usize::MAX)],
+        max_ranked in prop_oneof![1usize..4, Just(vgr_grasp::MAX_RANKED)],
         cu in prop_oneof![0.0f64..48.0, Just(-1e300), Just(f64::MAX)],
     ) {
         let raw = bytes[..(w * h) as usize].to_vec();
@@ -145,6 +145,7 @@ fn rejection_totals_of_huge_counts_saturate() {
         best: None,
         levels: vec![level, level],
         samples: Vec::new(),
+        work_limited: false,
     };
     assert_eq!(report.candidates(), usize::MAX);
     assert_eq!(report.rejections().curvature, usize::MAX);

@@ -8,7 +8,7 @@ use std::collections::VecDeque;
 
 use common::{check_grasp, shapes, shell};
 use image::{GrayImage, Luma};
-use vgr_grasp::{Gripper, PlannerConfig, plan_exhaustive, plan_grasp};
+use vgr_grasp::{Gripper, PlannerConfig, plan_exhaustive, plan_grasp, verify_grasp};
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/silhouettes");
 
@@ -102,8 +102,46 @@ fn every_silhouette_gets_an_acceptable_grasp_or_none_exists() {
             ..config
         };
         let deep = plan_grasp(&img, c, &gripper, &deep_config).expect("valid input");
-        for g in quick.ranked.iter().chain(&full.ranked).chain(&deep.ranked) {
+        let refine_config = PlannerConfig {
+            refine: true,
+            ..config
+        };
+        let refined = plan_grasp(&img, c, &gripper, &refine_config).expect("valid input");
+        for g in quick
+            .ranked
+            .iter()
+            .chain(&full.ranked)
+            .chain(&deep.ranked)
+            .chain(&refined.ranked)
+        {
             check_grasp(&img, g, &gripper, &config).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let audit = verify_grasp(g, &mask, &gripper, &config).expect("valid grasp");
+            assert!(
+                audit.passed(),
+                "{name}: {g:?} {:?}",
+                audit.failures().collect::<Vec<_>>()
+            );
+        }
+        // The exhaustive plan is the reference: nothing is better, and the
+        // refinement reaches it.
+        for plan in [&quick, &deep, &refined] {
+            if let Some(g) = &plan.grasp {
+                let f = full.grasp.expect("the reference finds what any plan finds");
+                assert!(
+                    f.cost <= g.cost + 1e-12,
+                    "{name}: {} beats the reference {}",
+                    g.cost,
+                    f.cost
+                );
+            }
+        }
+        assert_eq!(
+            refined.grasp.map(|g| g.cost),
+            full.grasp.map(|g| g.cost),
+            "{name}: the refinement ends at the reference's cost"
+        );
+        if let (Some(r), Some(q)) = (&refined.grasp, &quick.grasp) {
+            assert!(r.cost <= q.cost, "{name}: the refinement is never costlier");
         }
         match (quick.grasp, full.grasp) {
             (Some(q), Some(f)) => {
@@ -146,10 +184,7 @@ fn every_silhouette_gets_an_acceptable_grasp_or_none_exists() {
                 "{name}: quadtree found nothing but exhaustive has {f:?}; {:?}",
                 quick.levels
             ),
-            // The quadtree's coarse windows differ from the exhaustive
-            // plan's finest ones, so it can (rarely) accept a contact whose
-            // finest window is curvier: report it.
-            (Some(q), None) => eprintln!("{name:22} only the quadtree: {q:?}"),
+            (Some(q), None) => panic!("{name}: only the quadtree found {q:?}"),
         }
     }
     assert!(!ratios.is_empty());

@@ -91,6 +91,27 @@ impl BoundaryImage {
         &self.image
     }
 
+    /// How many boundary pixels the image holds (what a planner that
+    /// evaluates every one, such as `vgr_grasp::plan_exhaustive`, costs).
+    ///
+    /// ```
+    /// use image::{GrayImage, Luma};
+    /// use vgr_vision::{ShellParams, boundary_image};
+    /// let mask = GrayImage::from_fn(20, 20, |x, y| {
+    ///     Luma([if (5..15).contains(&x) && (5..15).contains(&y) { 255 } else { 0 }])
+    /// });
+    /// // A 10 × 10 square's ring of edge pixels.
+    /// assert_eq!(boundary_image(&mask, &ShellParams::default())?.boundary_pixel_count(), 36);
+    /// # Ok::<(), vgr_vision::VisionError>(())
+    /// ```
+    pub fn boundary_pixel_count(&self) -> usize {
+        self.image
+            .as_raw()
+            .iter()
+            .filter(|&&g| g != BACKGROUND && g != INTERIOR)
+            .count()
+    }
+
     /// The encoded image.
     pub fn into_image(self) -> GrayImage {
         self.image

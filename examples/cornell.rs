@@ -5,7 +5,7 @@
 //! ```text
 //! cargo run --release --example cornell -- DIR [--rgb-only] \
 //!     [--background auto|global|adaptive|colour|depth|colour-depth] \
-//!     [--planner early-stop|all-levels|exhaustive] [--out OVERLAYS] [--json]
+//!     [--planner early-stop|all-levels|refine|exhaustive] [--out OVERLAYS] [--json]
 //! ```
 //!
 //! `DIR` holds the scenes as the Cornell Grasping Dataset ships them:
@@ -28,9 +28,13 @@
 //! rectangles of 33 scenes): it opens to 62 px, the 90th percentile of their
 //! length along the closing direction (so it spans nine grasps in ten that
 //! people labelled); its fingers are 24 px across the grasp axis, the median
-//! jaw-plate side, and 6 px along it. **The rectangle** of a grasp: length
-//! = the opening the jaws need, the contact width plus a finger depth on each
-//! side (at most the full opening), height half of it (GG-CNN's convention).
+//! jaw-plate side, and 6 px along it. The jaws pre-shape before they close
+//! (`PlannerConfig::approach_clearance` of one finger depth): they descend
+//! opened to the contact width plus 6 px each side (at most 62 px), as a
+//! parallel gripper that is told the part's width does; the collision
+//! check places the fingers there. **The rectangle** of a grasp is that
+//! approach opening (`Grasp::opening`) long along the closing direction,
+//! half of it high (GG-CNN's convention).
 //!
 //! `--out DIR` writes one overlay PNG per scene: the photo, the part's
 //! outline (yellow), the positive rectangles (green), the predicted one (blue
@@ -66,6 +70,8 @@ enum Planner {
     EarlyStop,
     /// `plan_grasp` through every level.
     AllLevels,
+    /// `plan_grasp` with early stop and the refinement.
+    Refine,
     /// `plan_exhaustive`, the reference.
     Exhaustive,
 }
@@ -124,10 +130,11 @@ fn parse_args() -> Result<Args, String> {
                 args.planner = match it.next().as_deref() {
                     Some("early-stop") => Planner::EarlyStop,
                     Some("all-levels") => Planner::AllLevels,
+                    Some("refine") => Planner::Refine,
                     Some("exhaustive") => Planner::Exhaustive,
                     other => {
                         return Err(format!(
-                            "--planner early-stop|all-levels|exhaustive, got {other:?}"
+                            "--planner early-stop|all-levels|refine|exhaustive, got {other:?}"
                         ));
                     }
                 }
@@ -165,7 +172,7 @@ fn main() -> ExitCode {
             }
             eprintln!(
                 "usage: cornell DIR [--rgb-only] [--background auto|global|adaptive|colour|depth|colour-depth] \
-                 [--planner early-stop|all-levels|exhaustive] [--out OVERLAYS] [--json]"
+                 [--planner early-stop|all-levels|refine|exhaustive] [--out OVERLAYS] [--json]"
             );
             return ExitCode::from(2);
         }
@@ -303,18 +310,10 @@ fn run_scene(
         .map_err(|e| e.to_string())
         .and_then(|b| {
             let centroid = part.blob.centroid;
+            let config = planner_config(args.planner);
             match args.planner {
-                Planner::EarlyStop => plan_grasp(&b, centroid, &GRIPPER, &PlannerConfig::default()),
-                Planner::AllLevels => {
-                    let all = PlannerConfig {
-                        early_stop: false,
-                        ..PlannerConfig::default()
-                    };
-                    plan_grasp(&b, centroid, &GRIPPER, &all)
-                }
-                Planner::Exhaustive => {
-                    vgr_grasp::plan_exhaustive(&b, centroid, &GRIPPER, &PlannerConfig::default())
-                }
+                Planner::Exhaustive => vgr_grasp::plan_exhaustive(&b, centroid, &GRIPPER, &config),
+                _ => plan_grasp(&b, centroid, &GRIPPER, &config),
             }
             .map_err(|e| e.to_string())
         });
@@ -389,9 +388,21 @@ fn run_scene(
     Ok(result)
 }
 
-/// The grasp's rectangle: the jaws open a finger depth past each contact.
+/// The grasp's rectangle, of the opening the jaws approach with.
 fn rectangle(grasp: &Grasp) -> Result<GraspRectangle, vgr_grasp::benchmark::BenchmarkError> {
-    GraspRectangle::from_grasp(grasp, GRIPPER.max_opening)
+    GraspRectangle::from_grasp(grasp, grasp.opening)
+}
+
+/// The planner configuration of a mode: the jaws pre-shape to a finger depth
+/// past each contact (see the module docs).
+fn planner_config(planner: Planner) -> PlannerConfig {
+    PlannerConfig {
+        approach_clearance: Some(GRIPPER.finger_depth),
+        early_stop: planner != Planner::AllLevels,
+        refine: planner == Planner::Refine,
+        record_samples: false,
+        ..PlannerConfig::default()
+    }
 }
 
 /// A single-channel 32-bit float TIFF as a depth image.

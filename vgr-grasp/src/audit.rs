@@ -96,10 +96,11 @@ const NORMAL_SIGMA: f64 = 2.0;
 /// How far along the boundary from a contact the normal cone reaches, px.
 const CONE_RADIUS: i32 = 3;
 /// How far the audit's normals may differ from the planner's before a grasp
-/// at the edge of the friction cone fails, rad (about 8.6°): two estimates
-/// of a digital boundary's normal disagree by a few degrees (up to 7.5° on
-/// the vendored silhouettes, where the boundary image sums gradients over
-/// 4 px and the audit smooths by σ = 2 px).
+/// at the edge of the friction cone fails, rad (8.6°): two estimates of a
+/// digital boundary's normal disagree by a few degrees (the boundary image
+/// sums gradients over 4 px, the audit smooths by σ = 2 px; up to 7.5° on
+/// the vendored silhouettes). On parts thinner than 2σ = 4 px the audit's
+/// normals mean little, and a grasp across such a sliver may fail here.
 const NORMAL_TOLERANCE: f64 = 0.15;
 /// How far from the boundary a contact may lie, px.
 const CONTACT_TOLERANCE: f64 = 1.5;
@@ -323,7 +324,13 @@ impl Mask<'_> {
         let a = ((p2.0 - p1.0) / width, (p2.1 - p1.1) / width);
         let c = ((p1.0 + p2.0) / 2.0, (p1.1 + p2.1) / 2.0);
         let s_from = width / 2.0 + 1.0 + 1.0;
-        let s_to = gripper.max_opening.max(width) / 2.0 + gripper.finger_depth - 1.0;
+        // The approach opening the grasp says (0: fully open).
+        let opening = if grasp.opening > 0.0 {
+            grasp.opening
+        } else {
+            gripper.max_opening
+        };
+        let s_to = opening.max(width) / 2.0 + gripper.finger_depth - 1.0;
         let half_t = gripper.finger_width / 2.0 - 1.0;
         // Nothing beyond the image matters: clip the scan to it.
         let (w, h) = (i64::from(self.mask.width()), i64::from(self.mask.height()));

@@ -22,6 +22,7 @@ const CONTACT_CLEARANCE: f64 = 1.0;
 /// the count exceeds `tolerance` (the answer is then "collision" anyway).
 /// `part_box` (half-open left, top, right, bottom) holds every part pixel:
 /// the footprints are only sampled as far out along the axis as it reaches.
+/// `opening` is the jaw opening at the approach (`Grasp::opening`).
 pub(crate) fn swept_part_pixels(
     raster: &Raster<'_>,
     p1: (f64, f64),
@@ -29,6 +30,7 @@ pub(crate) fn swept_part_pixels(
     gripper: &Gripper,
     tolerance: u32,
     part_box: (i32, i32, i32, i32),
+    opening: f64,
 ) -> u32 {
     let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
     let width = (dx * dx + dy * dy).sqrt();
@@ -50,7 +52,7 @@ pub(crate) fn swept_part_pixels(
         .map(|&(x, y)| ((f64::from(x) - c.0) * a.0 + (f64::from(y) - c.1) * a.1).abs())
         .fold(0.0, f64::max)
         + 1.0;
-    let s_to = (gripper.max_opening.max(width) / 2.0 + gripper.finger_depth)
+    let s_to = (opening.max(width) / 2.0 + gripper.finger_depth)
         .min(diagonal)
         .min(reach);
     if s_to <= s_from {
@@ -124,7 +126,15 @@ mod tests {
         let bar = image(&[(50, 20, 20, 40)]);
         let r = Raster::new(&bar);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
+            swept_part_pixels(
+                &r,
+                (50.0, 40.0),
+                (69.0, 40.0),
+                &g,
+                1000,
+                (0, 0, 120, 80),
+                g.max_opening
+            ),
             0
         );
         // A 3×3 post between the open finger (|s| >= 20) and the contact
@@ -132,21 +142,45 @@ mod tests {
         let post = image(&[(50, 20, 20, 40), (73, 39, 3, 3)]);
         let r = Raster::new(&post);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
+            swept_part_pixels(
+                &r,
+                (50.0, 40.0),
+                (69.0, 40.0),
+                &g,
+                1000,
+                (0, 0, 120, 80),
+                g.max_opening
+            ),
             9
         );
         // The same post beyond the finger's outer face (s > 20 + 6) is free.
         let far = image(&[(50, 20, 20, 40), (88, 39, 3, 3)]);
         let r = Raster::new(&far);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
+            swept_part_pixels(
+                &r,
+                (50.0, 40.0),
+                (69.0, 40.0),
+                &g,
+                1000,
+                (0, 0, 120, 80),
+                g.max_opening
+            ),
             0
         );
         // Outside the finger's width (|t| > 4) too.
         let aside = image(&[(50, 20, 20, 40), (73, 46, 3, 3)]);
         let r = Raster::new(&aside);
         assert_eq!(
-            swept_part_pixels(&r, (50.0, 40.0), (69.0, 40.0), &g, 1000, (0, 0, 120, 80)),
+            swept_part_pixels(
+                &r,
+                (50.0, 40.0),
+                (69.0, 40.0),
+                &g,
+                1000,
+                (0, 0, 120, 80),
+                g.max_opening
+            ),
             0
         );
     }

@@ -74,6 +74,13 @@ pub struct PlannerConfig {
     /// Part pixels allowed under both finger footprints together before the
     /// grasp counts as a collision (default 4: quantised angles leave slivers).
     pub collision_tolerance: u32,
+    /// How far past each contact the jaws open before they close, px:
+    /// `None` (default) opens them fully, to `max_opening` (the thesis'
+    /// gripper and the simulator's); `Some(c)` opens them to
+    /// `min(width + 2c, max_opening)` for a gripper that pre-shapes its
+    /// opening, so the fingers land nearer the part and sweep less
+    /// ([`crate::Grasp::opening`]).
+    pub approach_clearance: Option<f64>,
     /// How many acceptable, collision-free grasps [`crate::PlanReport::ranked`]
     /// keeps for retries (default 8; `1..=MAX_RANKED`).
     pub max_ranked: usize,
@@ -96,6 +103,7 @@ impl Default for PlannerConfig {
             max_curvature: 0.25,
             friction: 0.5,
             collision_tolerance: 4,
+            approach_clearance: None,
             max_ranked: 8,
             record_samples: true,
         }
@@ -130,6 +138,9 @@ impl PlannerConfig {
                 "max_level",
                 format!("{} is not in 1..={MAX_LEVEL}", self.max_level),
             ));
+        }
+        if let Some(c) = self.approach_clearance {
+            check_min(c, 0.0, "approach_clearance", config_error)?;
         }
         if !(1..=MAX_RANKED).contains(&self.max_ranked) {
             return Err(config_error(

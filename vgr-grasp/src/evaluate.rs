@@ -10,7 +10,7 @@ use crate::config::PlannerConfig;
 use crate::error::GraspError;
 use crate::gripper::Gripper;
 use crate::opposite::{Opposite, find_opposite, inward_normal, snap_to_boundary};
-use crate::quadtree::{BoundarySet, Window};
+use crate::quadtree::BoundarySet;
 use crate::raster::{AxialSum, OrientationTable, Raster};
 use crate::report::{Grasp, Rejection};
 
@@ -82,8 +82,10 @@ impl<'a> Context<'a> {
 
 /// How far around a contact its normal cone reaches, px: the boundary
 /// pixels within this (Chebyshev) distance give the spread that refuses a
-/// vertex and the normals the friction cone must hold.
-pub(crate) const CONE_RADIUS: i32 = 3;
+/// vertex and the normals the friction cone must hold. As far as the
+/// boundary image sums gradients into each normal (its default
+/// `normal_radius`), so a vertex that smoothing rounds still shows.
+pub(crate) const CONE_RADIUS: i32 = 4;
 
 impl Context<'_> {
     /// The normal cone at contact `p`: the coded normals of the boundary
@@ -150,28 +152,31 @@ pub(crate) type Dropped = (Option<Rejection>, Option<(i32, i32)>);
 /// reject it: the grasp it would be, or why not (with the opposite contact
 /// when the search got that far).
 ///
-/// `window` is the quadtree window that sampled `p1`: its normals' spread
-/// is the thesis' cheap first test (§5.4). The exhaustive reference and the
-/// refinement pass `None`. Every feature of the grasp itself depends on the
-/// contacts alone, not on the level that found them (derived: so that
-/// evaluating every boundary pixel is truly the reference for the sampled
-/// planner, whose candidates are a subset).
+/// `spread` is the curvature of the thesis (§5.4): the spread of the
+/// normals in the quadtree window that sampled `p1` at `level`, its first,
+/// cheap test and the cost's curvature term. It favours contacts on long,
+/// straight stretches, at the window's scale (which is also where people
+/// grasp: on the Cornell scenes it beats a contact-local spread by 9
+/// points). Every other feature depends on the contacts alone, so a pixel's
+/// best cost is the one with its least-spread window over the levels: what
+/// the exhaustive reference and the refinement evaluate.
 ///
 /// `bound`: a candidate that provably costs at least this much is dropped
 /// as soon as that is known (pass ∞ to evaluate everything).
 pub(crate) fn features(
     ctx: &Context<'_>,
     p1: (i32, i32),
-    window: Option<&Window>,
+    spread: f64,
     level: u8,
     bound: f64,
 ) -> Result<Grasp, Dropped> {
     let reject = |why: Rejection, p2: Option<(i32, i32)>| Err((Some(why), p2));
     let cfg = &ctx.config;
     // 1. Curvature of the window: the cheap test that drops most.
-    if window.is_some_and(|w| w.normals.std_dev() > cfg.max_curvature) {
+    if spread > cfg.max_curvature {
         return reject(Rejection::Curvature, None);
     }
+    let curvature_term = cfg.curvature_weight * spread / cfg.max_curvature;
     // 2. Opposite contact along the inward normal. (The pseudocode takes the
     // centre distance first; it rejects nothing, so it is computed below on
     // the final line p1–p2.)
@@ -185,19 +190,14 @@ pub(crate) fn features(
     // every cost term is non-negative.
     let center_distance = closing_line_distance(ctx.centroid, p1, d);
     let center_term = cfg.center_weight * center_distance / ctx.radius;
-    if center_term >= bound {
+    if curvature_term + center_term >= bound {
         return Err((None, None));
     }
-    // p1's normal cone: a vertex is refused here, and its spread tightens
-    // the bound before the search (the curvature term is the larger spread
-    // of the two contacts).
+    // p1's normal cone: a vertex (its normals spread like a curvy window's)
+    // is refused.
     let cone1 = ctx.cone(p1);
-    let spread1 = cone1.sum.std_dev();
-    if spread1 > cfg.max_curvature {
+    if cone1.sum.std_dev() > cfg.max_curvature {
         return reject(Rejection::Curvature, None);
-    }
-    if center_term + cfg.curvature_weight * spread1 / cfg.max_curvature >= bound {
-        return Err((None, None));
     }
     // Look for the first exit a little past the opening: anything beyond is
     // too wide whatever it is.
@@ -223,7 +223,8 @@ pub(crate) fn features(
     // the normal cones are read.
     let n2 = ctx.normal(p2);
     let parallelism = axial_difference(n1, n2);
-    let lower = center_term + cfg.parallelism_weight * parallelism / ctx.friction_angle;
+    let lower =
+        curvature_term + center_term + cfg.parallelism_weight * parallelism / ctx.friction_angle;
     if lower >= bound {
         return Err((None, Some(p2)));
     }
@@ -236,8 +237,7 @@ pub(crate) fn features(
     // normal's friction cone.
     let line = axis.1.atan2(axis.0);
     let cone2 = ctx.cone(p2);
-    let curvature = spread1.max(cone2.sum.std_dev());
-    if curvature > cfg.max_curvature {
+    if cone2.sum.std_dev() > cfg.max_curvature {
         return reject(Rejection::Curvature, Some(p2));
     }
     let worst = ctx
@@ -247,7 +247,7 @@ pub(crate) fn features(
         return reject(Rejection::NoForceClosure, Some(p2));
     }
     // 5. The cost (Eq. 29).
-    let cost = cfg.curvature_weight * curvature / cfg.max_curvature + lower;
+    let cost = lower;
     Ok(Grasp {
         p1: a,
         p2: b,
@@ -255,11 +255,15 @@ pub(crate) fn features(
         angle: fold_angle(line),
         width,
         cost,
-        curvature,
+        curvature: spread,
         parallelism,
         center_distance,
         level,
         force_closure: true,
+        opening: match cfg.approach_clearance {
+            Some(c) => (width + 2.0 * c).min(ctx.gripper.max_opening),
+            None => ctx.gripper.max_opening,
+        },
     })
 }
 

@@ -43,7 +43,7 @@
 //!    reject: the window's curvature (circular standard deviation of the
 //!    doubled normal angles in it, so 0 and π agree), opposite contact,
 //!    width, the segment between the final contacts inside the part, each
-//!    contact's normal cone (the normals within 3 px: a spread beyond
+//!    contact's normal cone (the normals within 4 px: a spread beyond
 //!    `max_curvature` is a vertex, refused; the line must lie in every
 //!    normal's friction cone), parallelism and centre distance, cost; the
 //!    collision check runs last, only on candidates that would become the
@@ -75,13 +75,18 @@
 //!   level never exceeds Table 6's counts;
 //! - the contact normal is the axial mean of the 3×3 boundary neighbourhood
 //!   (for the search direction and the parallelism);
-//! - the cost's curvature is the larger spread of the two contacts' normal
-//!   cones and its centre distance is measured to the closing line (p1's
-//!   inward normal), so a grasp's cost depends on its contacts alone, not on
-//!   the window that sampled it (derived: the thesis takes the window's
-//!   spread, which made the same grasp cost differently at each level and
-//!   let the sampled planner beat the "exhaustive" one); the window's spread
-//!   stays the quadtree's first, cheap test;
+//! - the cost's curvature is the thesis' window spread, so the same contact
+//!   costs differently at each level; the exhaustive reference therefore
+//!   takes each pixel's least-spread window over levels `1..=max_level`
+//!   (derived: with every other feature independent of the level that is
+//!   the pixel's best cost, so no sampled plan can beat it — the old
+//!   reference took the finest window only and was beaten on 1–9 shapes per
+//!   data set). A contact-local spread instead lost 9 points of top-1 on the
+//!   Cornell scenes: the window's scale rewards the long straight contact
+//!   regions people grasp;
+//! - the centre distance is measured to the closing line (p1's inward
+//!   normal, which the contacts lie on up to a pixel), so it is known before
+//!   the opposite search and bounds the refinement;
 //! - a grasp must be force closure under the normal cones (the thesis only
 //!   reports it): a grasp whose fingers would slide is not returned.
 //!

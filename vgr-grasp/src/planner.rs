@@ -10,7 +10,7 @@ use crate::error::GraspError;
 use crate::evaluate::{Context, closing_line_distance, features, to_f64};
 use crate::gripper::Gripper;
 use crate::opposite::inward_normal;
-use crate::quadtree::{Level, Window, midline_samples};
+use crate::quadtree::{Level, midline_samples};
 use crate::report::{Grasp, LevelStats, PlanReport, Rejection, Rejections, Sample};
 
 /// Plans a two-finger grasp on `image` (thesis §5).
@@ -92,7 +92,7 @@ pub fn plan_grasp(
                     break 'windows;
                 }
                 stats.candidates += 1;
-                if let Some(why) = run.evaluate(&ctx, p, Some(&w), level) {
+                if let Some(why) = run.evaluate(&ctx, p, w.normals.std_dev(), level) {
                     stats.rejections.add(why);
                 }
             }
@@ -158,6 +158,7 @@ pub fn plan_exhaustive(
     run.capped = false;
     // The finest level's windows, kept or not (every pixel is evaluated).
     let finest = Level::build(&ctx.set, &ctx.table, config.max_level, 0.0, None);
+    let spreads = least_spreads(&ctx);
     let mut stats = LevelStats {
         level: config.max_level,
         windows: (finest.n * finest.n) as usize,
@@ -167,15 +168,39 @@ pub fn plan_exhaustive(
         best_cost: None,
         collision_checks: 0,
     };
-    for p in &ctx.set.pixels {
+    for (p, &(spread, level)) in ctx.set.pixels.iter().zip(&spreads) {
         stats.candidates += 1;
-        if let Some(why) = run.evaluate(&ctx, (p.x, p.y), None, config.max_level) {
+        if let Some(why) = run.evaluate(&ctx, (p.x, p.y), spread, level) {
             stats.rejections.add(why);
         }
     }
     run.resolve(&ctx, &mut stats);
     run.levels.push(stats);
     Ok(run.finish())
+}
+
+/// For each boundary pixel (in `ctx.set` order), the least spread of the
+/// windows holding it over levels `1..=max_level`, and that level: with
+/// every other feature independent of the level, the pixel's best cost is
+/// the one with this window.
+fn least_spreads(ctx: &Context<'_>) -> Vec<(f64, u8)> {
+    let levels: Vec<Level> = (1..=ctx.config.max_level)
+        .map(|l| Level::build(&ctx.set, &ctx.table, l, 0.0, None))
+        .collect();
+    ctx.set
+        .pixels
+        .iter()
+        .map(|p| {
+            levels
+                .iter()
+                .zip(1u8..)
+                .map(|(lv, l)| (lv.spread_at(&ctx.set, p.x, p.y), l))
+                .fold(
+                    (f64::INFINITY, 1),
+                    |best, s| if s.0 < best.0 { s } else { best },
+                )
+        })
+        .collect()
 }
 
 /// The mutable state of a plan: best grasp, ranked list, samples, stats.
@@ -247,10 +272,10 @@ impl Run {
         &mut self,
         ctx: &Context<'_>,
         p: (i32, i32),
-        w: Option<&Window>,
+        spread: f64,
         level: u8,
     ) -> Option<Rejection> {
-        self.evaluate_below(ctx, p, w, level, f64::INFINITY)
+        self.evaluate_below(ctx, p, spread, level, f64::INFINITY)
     }
 
     /// [`Run::evaluate`], dropping without a rejection a candidate that
@@ -259,12 +284,12 @@ impl Run {
         &mut self,
         ctx: &Context<'_>,
         p: (i32, i32),
-        w: Option<&Window>,
+        spread: f64,
         level: u8,
         bound: f64,
     ) -> Option<Rejection> {
         self.evaluated += 1;
-        let (outcome, p2) = match features(ctx, p, w, level, bound) {
+        let (outcome, p2) = match features(ctx, p, spread, level, bound) {
             Ok(grasp) => {
                 self.pending.push((grasp, self.samples.len()));
                 (None, Some(grasp.p2))
@@ -330,6 +355,7 @@ impl Run {
                 &ctx.gripper,
                 tolerance,
                 part_box,
+                grasp.opening,
             );
             if swept > tolerance {
                 mark(self, sample, Rejection::Collision);
@@ -388,26 +414,30 @@ impl Run {
             best_cost: None,
             collision_checks: 0,
         };
-        let mut order: Vec<(f64, (i32, i32))> = ctx
+        let spreads = least_spreads(ctx);
+        // (centre distance, pixel, (least spread, its level)).
+        type Visit = (f64, (i32, i32), (f64, u8));
+        let mut order: Vec<Visit> = ctx
             .set
             .pixels
             .iter()
-            .filter_map(|p| {
+            .zip(spreads)
+            .filter_map(|(p, spread)| {
                 let p = (p.x, p.y);
                 let d = inward_normal(&ctx.raster, p, ctx.normal(p))?;
-                Some((closing_line_distance(ctx.centroid, p, d), p))
+                Some((closing_line_distance(ctx.centroid, p, d), p, spread))
             })
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let scale = ctx.config.center_weight / ctx.radius;
-        for (distance, p) in order {
+        for (distance, p, (spread, level)) in order {
             // A hair above the bar, so that a tie at the bar still counts.
             let bound = self.bar() + 1e-12;
             if scale * distance >= bound || !self.budget_left() {
                 break;
             }
             stats.candidates += 1;
-            if let Some(why) = self.evaluate_below(ctx, p, None, 0, bound) {
+            if let Some(why) = self.evaluate_below(ctx, p, spread, level, bound) {
                 stats.rejections.add(why);
             }
             if !self.pending.is_empty() {

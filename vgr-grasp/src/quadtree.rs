@@ -180,6 +180,14 @@ impl Level {
         })
     }
 
+    /// The spread of the normals in the window holding pixel (x, y) of the
+    /// root box.
+    pub fn spread_at(&self, set: &BoundarySet, x: i32, y: i32) -> f64 {
+        let i = cell_index(x - set.left, set.right - set.left, self.n);
+        let j = cell_index(y - set.top, set.bottom - set.top, self.n);
+        self.stats[(j * self.n + i) as usize].std_dev()
+    }
+
     fn window(&self, i: u32, j: u32) -> Window {
         Window {
             x0: self.xs[i as usize],

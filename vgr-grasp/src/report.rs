@@ -23,8 +23,10 @@ pub struct Grasp {
     /// Cost of Eq. 29 (lower is better; acceptable at or below
     /// `PlannerConfig::accept_cost`).
     pub cost: f64,
-    /// The larger circular standard deviation of the normals within 3 px of
-    /// either contact, rad (the cost's curvature term).
+    /// Circular standard deviation of the normals in the quadtree window
+    /// that sampled p1 at `level`, rad: the cost's curvature term (for
+    /// `plan_exhaustive` and the refinement, the least-spread window holding
+    /// p1 over the levels, and `level` is that window's).
     pub curvature: f64,
     /// Angle between the two contact normals, rad, in `[0, π/2]`.
     pub parallelism: f64,
@@ -36,10 +38,16 @@ pub struct Grasp {
     /// whose windows give the curvature).
     pub level: u8,
     /// Nguyen's force closure for friction μ: the grasp line lies inside both
-    /// contacts' friction cones (every normal within 3 px of each contact
+    /// contacts' friction cones (every normal within 4 px of each contact
     /// within `atan μ` of the line). Always true for a planned grasp — the
     /// planner refuses the others — and kept for grasps made elsewhere.
     pub force_closure: bool,
+    /// The jaw opening at the approach, px: the gripper's `max_opening`, or
+    /// less with `PlannerConfig::approach_clearance`. The fingers descend
+    /// this far apart, and the collision check and
+    /// [`Grasp::finger_footprints`] place them there.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub opening: f64,
 }
 
 impl Grasp {
@@ -54,7 +62,7 @@ impl Grasp {
     /// let g = Grasp {
     ///     p1: (10.0, 50.0), p2: (30.0, 50.0), center: (20.0, 50.0), angle: 0.0,
     ///     width: 20.0, cost: 0.0, curvature: 0.0, parallelism: 0.0,
-    ///     center_distance: 0.0, level: 1, force_closure: true,
+    ///     center_distance: 0.0, level: 1, force_closure: true, opening: 40.0,
     /// };
     /// let [left, right] = g.finger_footprints(&Gripper::new(2.0, 40.0, 6.0, 5.0));
     /// assert_eq!(left[0], (-5.0, 47.0));
@@ -68,10 +76,13 @@ impl Grasp {
         } else {
             (ux, uy) = (self.angle.cos(), self.angle.sin());
         }
-        let (s0, s1) = (
-            gripper.max_opening / 2.0,
-            gripper.max_opening / 2.0 + gripper.finger_depth,
-        );
+        // A grasp made without an opening (0) opens the gripper fully.
+        let opening = if self.opening > 0.0 {
+            self.opening
+        } else {
+            gripper.max_opening
+        };
+        let (s0, s1) = (opening / 2.0, opening / 2.0 + gripper.finger_depth);
         let t = gripper.finger_width / 2.0;
         let at = |s: f64, t: f64| {
             (

@@ -28,6 +28,7 @@ fn grasp(p1: (f64, f64), p2: (f64, f64)) -> Grasp {
         center_distance: 0.0,
         level: 1,
         force_closure: true,
+        opening: 0.0,
     }
 }
 
@@ -257,7 +258,9 @@ proptest! {
     ) {
         prop_assume!(mask.pixels().filter(|p| p[0] != 0).count() > 50);
         let c = shapes::centroid(&mask);
-        let gripper = Gripper::new(3.0, opening, finger, finger);
+        // At least 8 px: the audit's normals (σ = 2 px) mean little on
+        // thinner slivers.
+        let gripper = Gripper::new(8.0, opening, finger, finger);
         let config = PlannerConfig::default();
         let [(_, early), (_, all), (_, refined), (_, reference)] = plans(&mask, c, &gripper);
         // The planner grasps the outer boundary (the boundary image fills

@@ -215,6 +215,7 @@ fn the_independent_check_catches_a_grasp_into_the_brace_corner() {
         center_distance: 0.0,
         level: 1,
         force_closure: true,
+        opening: 0.0,
     };
     let err = check_grasp(&img, &bad, &gripper, &config).expect_err("fingers hit the arm");
     assert!(err.contains("under the fingers"), "{err}");

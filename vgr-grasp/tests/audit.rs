@@ -15,21 +15,7 @@ use vgr_grasp::{
 
 /// A hand-made grasp between two contacts.
 fn grasp(p1: (f64, f64), p2: (f64, f64)) -> Grasp {
-    let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
-    Grasp {
-        p1,
-        p2,
-        center: ((p1.0 + p2.0) / 2.0, (p1.1 + p2.1) / 2.0),
-        angle: dy.atan2(dx),
-        width: dx.hypot(dy),
-        cost: 0.0,
-        curvature: 0.0,
-        parallelism: 0.0,
-        center_distance: 0.0,
-        level: 1,
-        force_closure: true,
-        opening: 0.0,
-    }
+    common::grasp_between(p1, p2)
 }
 
 fn failed(mask: &GrayImage, g: &Grasp, gripper: &Gripper) -> Vec<CheckKind> {
@@ -215,19 +201,7 @@ fn star(points: u32, outer: f64, inner: f64, turn: f64) -> GrayImage {
 
 /// Overlapping ellipses and rectangles.
 fn blob(parts: &[(i32, i32, i32, i32, bool)]) -> GrayImage {
-    let mut img = GrayImage::new(160, 120);
-    for &(x, y, a, b, ellipse) in parts {
-        if ellipse {
-            imageproc::drawing::draw_filled_ellipse_mut(&mut img, (x, y), a, b, Luma([255]));
-        } else {
-            imageproc::drawing::draw_filled_rect_mut(
-                &mut img,
-                imageproc::rect::Rect::at(x - a, y - b).of_size(2 * a as u32 + 1, 2 * b as u32 + 1),
-                Luma([255]),
-            );
-        }
-    }
-    img
+    shapes::blob((160, 120), parts)
 }
 
 fn arb_shape() -> impl Strategy<Value = GrayImage> {

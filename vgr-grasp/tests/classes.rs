@@ -203,20 +203,7 @@ fn the_independent_check_catches_a_grasp_into_the_brace_corner() {
     let config = PlannerConfig::default();
     let (x, top, bottom) = (200.0 + thick + 5.0, 400.0 - thick, 400.0);
     assert!(img.is_boundary(x as u32, top as u32) && img.is_boundary(x as u32, bottom as u32));
-    let bad = Grasp {
-        p1: (x, bottom),
-        p2: (x, top),
-        center: (x, (top + bottom) / 2.0),
-        angle: -std::f64::consts::FRAC_PI_2,
-        width: bottom - top,
-        cost: 0.0,
-        curvature: 0.0,
-        parallelism: 0.0,
-        center_distance: 0.0,
-        level: 1,
-        force_closure: true,
-        opening: 0.0,
-    };
+    let bad = common::grasp_between((x, bottom), (x, top));
     let err = check_grasp(&img, &bad, &gripper, &config).expect_err("fingers hit the arm");
     assert!(err.contains("under the fingers"), "{err}");
     // The same grasp far from the corner is fine.

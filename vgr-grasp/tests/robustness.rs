@@ -127,19 +127,7 @@ fn an_enormous_gripper_is_handled_quickly() {
 
 /// A random part: a few overlapping ellipses and rectangles.
 fn random_mask(size: (u32, u32), parts: &[(i32, i32, i32, i32, bool)]) -> GrayImage {
-    let mut img = GrayImage::new(size.0, size.1);
-    for &(x, y, a, b, ellipse) in parts {
-        if ellipse {
-            imageproc::drawing::draw_filled_ellipse_mut(&mut img, (x, y), a, b, Luma([255]));
-        } else {
-            imageproc::drawing::draw_filled_rect_mut(
-                &mut img,
-                imageproc::rect::Rect::at(x - a, y - b).of_size(2 * a as u32 + 1, 2 * b as u32 + 1),
-                Luma([255]),
-            );
-        }
-    }
-    img
+    shapes::blob(size, parts)
 }
 
 fn weight() -> impl Strategy<Value = f64> {

@@ -26,6 +26,19 @@ fn with(background: Background) -> SceneConfig {
     }
 }
 
+/// Finds the part in a depth scene (a flat gray photo beside it), checks the
+/// surface the depth model chose, and returns the mask Jaccard index.
+fn depth_part_jaccard(layout: &Layout, depth: &DepthImage, surface: DepthSurface) -> f64 {
+    let photo = GrayImage::from_pixel(layout.w, layout.h, Luma([128]));
+    let part = find_part(
+        &Scene::gray(&photo).with_depth(depth),
+        &SceneConfig::default(),
+    )
+    .expect("part");
+    assert_eq!(part.model, ModelUsed::Depth { surface });
+    jaccard_of(&part, &layout.part, layout.w, layout.h)
+}
+
 #[test]
 fn colour_finds_a_pale_printed_part_on_a_white_board_with_carpet_and_shadow() {
     let layout = Layout::standard(640, 480);
@@ -135,19 +148,7 @@ fn depth_plane_on_a_tilted_noisy_table() {
         0.002,
         |_, _| false,
     );
-    let photo = GrayImage::from_pixel(640, 480, Luma([128]));
-    let part = find_part(
-        &Scene::gray(&photo).with_depth(&depth),
-        &SceneConfig::default(),
-    )
-    .expect("part");
-    assert_eq!(
-        part.model,
-        ModelUsed::Depth {
-            surface: DepthSurface::Plane
-        }
-    );
-    let j = jaccard_of(&part, &layout.part, 640, 480);
+    let j = depth_part_jaccard(&layout, &depth, DepthSurface::Plane);
     assert!(j >= 0.95, "Jaccard {j}");
 }
 
@@ -169,19 +170,7 @@ fn depth_local_surface_on_a_curved_board_with_a_wall_and_holes() {
         ((500..560).contains(&x) && (300..360).contains(&y)) || (y == 264 || y == 265)
     };
     let depth = depth_scene(&layout, curved_board, 0.04, 0.002, missing);
-    let photo = GrayImage::from_pixel(640, 480, Luma([128]));
-    let part = find_part(
-        &Scene::gray(&photo).with_depth(&depth),
-        &SceneConfig::default(),
-    )
-    .expect("part");
-    assert_eq!(
-        part.model,
-        ModelUsed::Depth {
-            surface: DepthSurface::Local
-        }
-    );
-    let j = jaccard_of(&part, &layout.part, 640, 480);
+    let j = depth_part_jaccard(&layout, &depth, DepthSurface::Local);
     assert!(j >= 0.95, "Jaccard {j}");
 }
 

@@ -87,6 +87,25 @@ pub fn check_grasp(
     Ok(())
 }
 
+/// A hand-made grasp between two contacts (features zero, opening unset).
+pub fn grasp_between(p1: (f64, f64), p2: (f64, f64)) -> Grasp {
+    let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
+    Grasp {
+        p1,
+        p2,
+        center: ((p1.0 + p2.0) / 2.0, (p1.1 + p2.1) / 2.0),
+        angle: dy.atan2(dx),
+        width: dx.hypot(dy),
+        cost: 0.0,
+        curvature: 0.0,
+        parallelism: 0.0,
+        center_distance: 0.0,
+        level: 1,
+        force_closure: true,
+        opening: 0.0,
+    }
+}
+
 /// Distance from a point to the grasp line.
 pub fn line_distance(g: &Grasp, p: (f64, f64)) -> f64 {
     let (dx, dy) = (g.p2.0 - g.p1.0, g.p2.1 - g.p1.1);

@@ -32,6 +32,24 @@ pub fn square(size: (u32, u32), c: (f64, f64), side: f64, angle: f64) -> GrayIma
     polygon(size, &corners)
 }
 
+/// Overlapping ellipses (`true`) and rectangles, each `(x, y, a, b, _)`
+/// centred at (x, y) with half-sides or semi-axes a, b.
+pub fn blob(size: (u32, u32), parts: &[(i32, i32, i32, i32, bool)]) -> GrayImage {
+    let mut img = GrayImage::new(size.0, size.1);
+    for &(x, y, a, b, ellipse) in parts {
+        if ellipse {
+            draw_filled_ellipse_mut(&mut img, (x, y), a, b, Luma([255]));
+        } else {
+            imageproc::drawing::draw_filled_rect_mut(
+                &mut img,
+                imageproc::rect::Rect::at(x - a, y - b).of_size(2 * a as u32 + 1, 2 * b as u32 + 1),
+                Luma([255]),
+            );
+        }
+    }
+    img
+}
+
 /// A disc of radius `r` centred at `c`.
 pub fn circle(size: (u32, u32), c: (i32, i32), r: i32) -> GrayImage {
     let mut img = GrayImage::new(size.0, size.1);

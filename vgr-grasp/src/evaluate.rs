@@ -61,11 +61,14 @@ impl<'a> Context<'a> {
         })
     }
 
-    /// The normal orientation at a boundary pixel, rad in `[0, π)`: the axial
-    /// mean over the boundary pixels of its 3×3 neighbourhood, which steadies
-    /// the per-pixel value (a one-degree error moves the line 1.7 px at
-    /// 100 px); the pixel's own value if the mean is undefined.
-    pub(crate) fn normal(&self, p: (i32, i32)) -> f64 {
+    /// The normal axis at a boundary pixel, as a unit vector (its sign is
+    /// arbitrary: the axis is mod π): the axial mean over the boundary
+    /// pixels of its 3×3 neighbourhood, which steadies the per-pixel value
+    /// (a one-degree error moves the line 1.7 px at 100 px); the pixel's own
+    /// value if the mean is undefined. Found from the doubled-angle mean by
+    /// the half-angle formulas, without trigonometric calls (this runs for
+    /// every candidate).
+    pub(crate) fn normal(&self, p: (i32, i32)) -> (f64, f64) {
         let mut sum = AxialSum::default();
         for y in p.1 - 1..=p.1 + 1 {
             for x in p.0 - 1..=p.0 + 1 {
@@ -75,8 +78,16 @@ impl<'a> Context<'a> {
                 }
             }
         }
-        sum.mean()
-            .unwrap_or(self.table.angle[usize::from(self.raster.get(p.0, p.1))])
+        let r = (sum.cos2 * sum.cos2 + sum.sin2 * sum.sin2).sqrt();
+        if sum.n == 0 || r < 1e-9 * f64::from(sum.n) {
+            let theta = self.table.angle[usize::from(self.raster.get(p.0, p.1))];
+            return (theta.cos(), theta.sin());
+        }
+        let (c2, s2) = (sum.cos2 / r, sum.sin2 / r);
+        // θ in [0, π): sin θ ≥ 0, and cos θ has the sign of sin 2θ.
+        let sin = ((1.0 - c2) / 2.0).max(0.0).sqrt();
+        let cos = ((1.0 + c2) / 2.0).max(0.0).sqrt();
+        (if s2 < 0.0 { -cos } else { cos }, sin)
     }
 }
 
@@ -222,7 +233,8 @@ pub(crate) fn features(
     // With the parallelism term (two 3×3 normals) the bound tightens before
     // the normal cones are read.
     let n2 = ctx.normal(p2);
-    let parallelism = axial_difference(n1, n2);
+    // The angle between the two normal axes, in [0, π/2].
+    let parallelism = (n1.0 * n2.0 + n1.1 * n2.1).abs().min(1.0).acos();
     let lower =
         curvature_term + center_term + cfg.parallelism_weight * parallelism / ctx.friction_angle;
     if lower >= bound {
@@ -299,6 +311,7 @@ pub(crate) fn to_f64(p: (i32, i32)) -> (f64, f64) {
 }
 
 /// Angle between two axial directions (mod π), in `[0, π/2]`.
+#[cfg(test)]
 fn axial_difference(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(PI);
     d.min(PI - d)

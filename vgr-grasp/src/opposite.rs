@@ -45,8 +45,9 @@ impl Ray {
         Self {
             x: i64::from(p.0) << 16,
             y: i64::from(p.1) << 16,
-            dx: (d.0 * ONE).round() as i64,
-            dy: (d.1 * ONE).round() as i64,
+            // Rounded half away from zero without a libm call.
+            dx: (d.0 * ONE + 0.5f64.copysign(d.0)) as i64,
+            dy: (d.1 * ONE + 0.5f64.copysign(d.1)) as i64,
         }
     }
 
@@ -76,12 +77,15 @@ impl Ray {
     }
 }
 
-/// The unit normal at `p` pointing into the part, from the axial normal
-/// angle `theta` (image coordinates: u right, v down): probes three samples
+/// The unit normal at `p` pointing into the part, from the normal axis `n`
+/// (a unit vector of either sign; image coordinates: u right, v down): probes three samples
 /// each way and goes to the side with more part pixels; `None` when the two
 /// sides tie (a one-pixel sliver, or a pixel inside a thick boundary).
-pub(crate) fn inward_normal(raster: &Raster<'_>, p: (i32, i32), theta: f64) -> Option<(f64, f64)> {
-    let n = (theta.cos(), theta.sin());
+pub(crate) fn inward_normal(
+    raster: &Raster<'_>,
+    p: (i32, i32),
+    n: (f64, f64),
+) -> Option<(f64, f64)> {
     let minus = (-n.0, -n.1);
     let count = |d: (f64, f64)| {
         let ray = Ray::new(p, d);
@@ -271,17 +275,15 @@ mod tests {
         let img = blobs_image(40, 40, &[(10, 10, 20, 20)]);
         let r = Raster::new(&img);
         // Top edge (normal orientation π/2): into the part is +v.
-        let d = inward_normal(&r, (20, 10), std::f64::consts::FRAC_PI_2).expect("side");
+        let up = (0.0, 1.0);
+        let d = inward_normal(&r, (20, 10), up).expect("side");
         assert!(d.1 > 0.99);
         // Right edge (orientation 0): into the part is −u.
-        let d = inward_normal(&r, (29, 20), 0.0).expect("side");
+        let d = inward_normal(&r, (29, 20), (1.0, 0.0)).expect("side");
         assert!(d.0 < -0.99);
         // A one-pixel-thick line seen along its normal: both sides background.
         let img = blobs_image(40, 40, &[(10, 20, 20, 1)]);
         let r = Raster::new(&img);
-        assert_eq!(
-            inward_normal(&r, (20, 20), std::f64::consts::FRAC_PI_2),
-            None
-        );
+        assert_eq!(inward_normal(&r, (20, 20), up), None);
     }
 }

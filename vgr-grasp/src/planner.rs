@@ -184,23 +184,19 @@ pub fn plan_exhaustive(
 /// every other feature independent of the level, the pixel's best cost is
 /// the one with this window.
 fn least_spreads(ctx: &Context<'_>) -> Vec<(f64, u8)> {
-    let levels: Vec<Level> = (1..=ctx.config.max_level)
-        .map(|l| Level::build(&ctx.set, &ctx.table, l, 0.0, None))
-        .collect();
-    ctx.set
-        .pixels
-        .iter()
-        .map(|p| {
-            levels
-                .iter()
-                .zip(1u8..)
-                .map(|(lv, l)| (lv.spread_at(&ctx.set, p.x, p.y), l))
-                .fold(
-                    (f64::INFINITY, 1),
-                    |best, s| if s.0 < best.0 { s } else { best },
-                )
-        })
-        .collect()
+    let mut least = vec![(f64::INFINITY, 1u8); ctx.set.pixels.len()];
+    for level in 1..=ctx.config.max_level {
+        let lv = Level::build(&ctx.set, &ctx.table, level, 0.0, None);
+        // One spread per window, not per pixel: windows hold many pixels.
+        let spreads = lv.spreads();
+        for (p, best) in ctx.set.pixels.iter().zip(least.iter_mut()) {
+            let spread = spreads[lv.window_index(&ctx.set, p.x, p.y)];
+            if spread < best.0 {
+                *best = (spread, level);
+            }
+        }
+    }
+    least
 }
 
 /// The mutable state of a plan: best grasp, ranked list, samples, stats.

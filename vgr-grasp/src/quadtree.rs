@@ -180,12 +180,17 @@ impl Level {
         })
     }
 
-    /// The spread of the normals in the window holding pixel (x, y) of the
-    /// root box.
-    pub fn spread_at(&self, set: &BoundarySet, x: i32, y: i32) -> f64 {
+    /// The spread of each window's normals (0 for an empty window), row-major.
+    pub fn spreads(&self) -> Vec<f64> {
+        self.stats.iter().map(AxialSum::std_dev).collect()
+    }
+
+    /// The index into [`Level::spreads`] of the window holding pixel (x, y)
+    /// of the root box.
+    pub fn window_index(&self, set: &BoundarySet, x: i32, y: i32) -> usize {
         let i = cell_index(x - set.left, set.right - set.left, self.n);
         let j = cell_index(y - set.top, set.bottom - set.top, self.n);
-        self.stats[(j * self.n + i) as usize].std_dev()
+        (j * self.n + i) as usize
     }
 
     fn window(&self, i: u32, j: u32) -> Window {

@@ -130,6 +130,7 @@ impl AxialSum {
     }
 
     /// Mean axial angle in `[0, π)`, or `None` when the normals cancel out.
+    #[cfg(test)]
     pub fn mean(&self) -> Option<f64> {
         if self.n == 0 || self.resultant() < 1e-9 * f64::from(self.n) {
             return None;

@@ -108,6 +108,13 @@ fn bench(c: &mut Criterion) {
         group.bench_function("early_stop", |b| {
             b.iter(|| plan_grasp(&case.image, case.centroid, &case.gripper, &config))
         });
+        let refine = PlannerConfig {
+            refine: true,
+            ..config
+        };
+        group.bench_function("early_stop_refine", |b| {
+            b.iter(|| plan_grasp(&case.image, case.centroid, &case.gripper, &refine))
+        });
         group.bench_function("exhaustive", |b| {
             b.iter(|| plan_exhaustive(&case.image, case.centroid, &case.gripper, &config))
         });

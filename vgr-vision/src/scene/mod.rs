@@ -411,7 +411,7 @@ pub fn find_part(scene: &Scene<'_>, config: &SceneConfig) -> Result<ScenePart, V
     // Lazily: a fallback model is computed only when the one before it
     // found nothing.
     for background in backgrounds {
-        for (states, model) in foreground_masks(scene, config, Some(background))? {
+        for (states, model) in foreground_masks(scene, config, background)? {
             let mut bits = BitMask::from_states(&states, w, h);
             open_bits(&mut bits, config.clean_up.open_radius);
             close_bits(&mut bits, config.clean_up.close_radius);
@@ -480,7 +480,11 @@ pub fn scene_foreground(scene: &Scene<'_>, config: &SceneConfig) -> Result<GrayI
     config.validate()?;
     scene.validate()?;
     let (w, h) = scene.dimensions();
-    let first = models_to_try(scene, config).into_iter().next();
+    // models_to_try always names at least one model.
+    let first = models_to_try(scene, config)
+        .into_iter()
+        .next()
+        .unwrap_or(Background::Auto);
     let mut masks = foreground_masks(scene, config, first)?;
     let states = masks.swap_remove(0).0;
     Ok(gray_image(
@@ -526,7 +530,7 @@ fn models_to_try(scene: &Scene<'_>, config: &SceneConfig) -> Vec<Background> {
 fn foreground_masks(
     scene: &Scene<'_>,
     config: &SceneConfig,
-    background: Option<Background>,
+    background: Background,
 ) -> Result<Vec<(Vec<u8>, ModelUsed)>, VisionError> {
     let gray = || match scene.photo {
         Photo::Gray(g) => g.clone(),
@@ -535,9 +539,6 @@ fn foreground_masks(
     let missing = |model: &'static str, input: &'static str| VisionError::InvalidParameter {
         name: "background",
         reason: format!("the {model} model needs {input}, which the scene does not have"),
-    };
-    let Some(background) = background else {
-        return unreachable_auto();
     };
     let polarities = |gray: &GrayImage, level: u8, given: Option<Polarity>| match given {
         Some(p) => vec![p],
@@ -631,7 +632,8 @@ fn foreground_masks(
     }
 }
 
-/// Background::Auto is resolved before the match that would reach this.
+/// `Background::Auto` is resolved by `models_to_try` before it reaches
+/// `foreground_masks`; the arm exists for the type's sake.
 fn unreachable_auto() -> Result<Vec<(Vec<u8>, ModelUsed)>, VisionError> {
     Err(VisionError::InvalidParameter {
         name: "background",

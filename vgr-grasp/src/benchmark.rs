@@ -146,7 +146,7 @@ impl GraspRectangle {
 
     /// Intersection over union of the two rotated rectangles, in `[0, 1]`.
     pub fn jaccard(&self, other: &GraspRectangle) -> f64 {
-        let inter = polygon_area(&clip(&self.corners(), &other.corners()));
+        let inter = signed_area(&clip(&self.corners(), &other.corners())).abs();
         let union = self.area() + other.area() - inter;
         if union <= 0.0 {
             return 0.0;
@@ -155,8 +155,9 @@ impl GraspRectangle {
     }
 }
 
-/// Signed-area-free polygon area (shoelace, absolute value).
-fn polygon_area(p: &[(f64, f64)]) -> f64 {
+/// Signed polygon area by the shoelace formula (positive for
+/// counter-clockwise vertices in a y-up frame); 0 for fewer than 3 vertices.
+fn signed_area(p: &[(f64, f64)]) -> f64 {
     let n = p.len();
     if n < 3 {
         return 0.0;
@@ -167,14 +168,14 @@ fn polygon_area(p: &[(f64, f64)]) -> f64 {
             a.0 * b.1 - b.0 * a.1
         })
         .sum();
-    twice.abs() / 2.0
+    twice / 2.0
 }
 
 /// Sutherland–Hodgman: `subject` clipped by the convex polygon `clipper`
 /// (both convex here, so the result is their exact intersection).
 fn clip(subject: &[(f64, f64)], clipper: &[(f64, f64); 4]) -> Vec<(f64, f64)> {
     // Orientation of the clipper, so "inside" is the left or right of each edge.
-    let orientation = polygon_signed_area(clipper).signum();
+    let orientation = signed_area(clipper).signum();
     let mut output: Vec<(f64, f64)> = subject.to_vec();
     for i in 0..4 {
         if output.is_empty() {
@@ -197,16 +198,6 @@ fn clip(subject: &[(f64, f64)], clipper: &[(f64, f64); 4]) -> Vec<(f64, f64)> {
         }
     }
     output
-}
-
-fn polygon_signed_area(p: &[(f64, f64); 4]) -> f64 {
-    (0..4)
-        .map(|i| {
-            let (a, b) = (p[i], p[(i + 1) % 4]);
-            a.0 * b.1 - b.0 * a.1
-        })
-        .sum::<f64>()
-        / 2.0
 }
 
 /// Reads a Cornell grasp-rectangle file: four `x y` corner lines per

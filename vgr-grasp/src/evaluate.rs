@@ -9,7 +9,7 @@ use vgr_vision::BoundaryImage;
 use crate::config::PlannerConfig;
 use crate::error::GraspError;
 use crate::gripper::Gripper;
-use crate::opposite::{Opposite, find_opposite, inward_normal, snap_to_boundary};
+use crate::opposite::{Opposite, Ray, find_opposite, inward_normal, snap_to_boundary};
 use crate::quadtree::BoundarySet;
 use crate::raster::{AxialSum, OrientationTable, Raster};
 use crate::report::{Grasp, Rejection};
@@ -188,9 +188,9 @@ pub(crate) fn features(
         return reject(Rejection::Curvature, None);
     }
     let curvature_term = cfg.curvature_weight * spread / cfg.max_curvature;
-    // 2. Opposite contact along the inward normal. (The pseudocode takes the
-    // centre distance first; it rejects nothing, so it is computed below on
-    // the final line p1–p2.)
+    // 2. Opposite contact along the inward normal, after the centre distance
+    // (the pseudocode's order), which here bounds the cost before the
+    // search.
     let n1 = ctx.normal(p1);
     let Some(d) = inward_normal(&ctx.raster, p1, n1) else {
         return reject(Rejection::NoOpposite, None);
@@ -284,26 +284,11 @@ pub(crate) fn closing_line_distance(c: (f64, f64), p: (i32, i32), d: (f64, f64))
     ((c.0 - f64::from(p.0)) * d.1 - (c.1 - f64::from(p.1)) * d.0).abs()
 }
 
-/// True when every pixel of the 8-connected digital segment p1 → p2 (the
-/// pixel nearest each of `max(|Δx|, |Δy|)` equal steps, in 16.16 fixed
-/// point as `opposite::Ray`) is part.
+/// True when every pixel strictly between p1 and p2 on their 8-connected
+/// digital segment ([`Ray::segment`]) is part.
 fn segment_inside(raster: &crate::raster::Raster<'_>, p1: (i32, i32), p2: (i32, i32)) -> bool {
-    let (dx, dy) = (i64::from(p2.0 - p1.0), i64::from(p2.1 - p1.1));
-    let steps = dx.abs().max(dy.abs());
-    if steps < 2 {
-        return true;
-    }
-    let (sx, sy) = ((dx << 16) / steps, (dy << 16) / steps);
-    let half = 1i64 << 15;
-    let (mut x, mut y) = (
-        (i64::from(p1.0) << 16) + half,
-        (i64::from(p1.1) << 16) + half,
-    );
-    (1..steps).all(|_| {
-        x += sx;
-        y += sy;
-        raster.is_part((x >> 16) as i32, (y >> 16) as i32)
-    })
+    let (ray, steps) = Ray::segment(p1, p2);
+    ray.first_background(raster, steps - 1).is_none()
 }
 
 pub(crate) fn to_f64(p: (i32, i32)) -> (f64, f64) {

@@ -51,6 +51,21 @@ impl Ray {
         }
     }
 
+    /// The digital segment from `p1` to `p2`: `max(|Δx|, |Δy|)` equal steps,
+    /// each step truncated to 16.16 fixed point, so that sample `k` of the
+    /// returned count is the pixel nearest `p1 + k·(p2 − p1)/steps`.
+    pub fn segment(p1: (i32, i32), p2: (i32, i32)) -> (Self, i32) {
+        let (dx, dy) = (i64::from(p2.0 - p1.0), i64::from(p2.1 - p1.1));
+        let steps = dx.abs().max(dy.abs()).max(1);
+        let ray = Self {
+            x: i64::from(p1.0) << 16,
+            y: i64::from(p1.1) << 16,
+            dx: (dx << 16) / steps,
+            dy: (dy << 16) / steps,
+        };
+        (ray, steps as i32)
+    }
+
     /// The first `k` in `1..=last` whose sample is background, stepping the
     /// fixed-point position incrementally (the same integers as [`Ray::at`]).
     #[inline]

@@ -112,10 +112,11 @@ pub fn plan_grasp(
 }
 
 /// The quality reference: evaluates every boundary pixel as the first contact,
-/// with the same features, checks and cost as [`plan_grasp`] (which depend on
-/// the contacts alone, not on a quadtree window), so no plan of
-/// [`plan_grasp`] is ever better: its candidates are a subset, its quadtree
-/// windows only drop some. The report has one [`LevelStats`] entry (level
+/// with the same features, checks and cost as [`plan_grasp`], each pixel's
+/// curvature taken from its least-spread window over levels `1..=max_level`
+/// (every other feature depends on the contacts alone), so no plan of
+/// [`plan_grasp`] is ever better: its candidates are a subset, each costed
+/// with one of those windows. The report has one [`LevelStats`] entry (level
 /// `max_level`); `early_stop` and `refine` are ignored, and so are the work
 /// caps: its work grows with the boundary (about a microsecond a pixel).
 ///

@@ -44,6 +44,21 @@ pub struct Region {
 }
 
 impl Region {
+    /// Checks that every side is finite and the sides are ordered; the
+    /// error names the parameter as `name`.
+    pub(crate) fn validate(&self, name: &'static str) -> Result<(), VisionError> {
+        let finite = [self.left, self.top, self.right, self.bottom]
+            .iter()
+            .all(|v| v.is_finite());
+        if !finite || self.left > self.right || self.top > self.bottom {
+            return Err(VisionError::InvalidParameter {
+                name,
+                reason: format!("not a finite, ordered region: {self:?}"),
+            });
+        }
+        Ok(())
+    }
+
     /// True if `(x, y)` lies inside.
     pub fn contains(&self, x: f64, y: f64) -> bool {
         x >= self.left && x <= self.right && y >= self.top && y <= self.bottom
@@ -94,15 +109,7 @@ impl BlobFilter {
             });
         }
         if let Some(w) = self.window {
-            let finite = [w.left, w.top, w.right, w.bottom]
-                .iter()
-                .all(|v| v.is_finite());
-            if !finite || w.left > w.right || w.top > w.bottom {
-                return Err(VisionError::InvalidParameter {
-                    name: "window",
-                    reason: format!("not a finite, ordered region: {w:?}"),
-                });
-            }
+            w.validate("window")?;
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 
 use image::RgbImage;
 
+use super::input::border_pixels;
 use crate::target::Region;
 
 /// Where the table's colour comes from.
@@ -81,10 +82,7 @@ pub(crate) fn table_colour(photo: &RgbImage, source: TableColour) -> [f64; 3] {
     match source {
         TableColour::Given(c) => c.map(f64::from),
         TableColour::Border => {
-            let mut border = (0..w)
-                .flat_map(|x| [(x, 0), (x, h - 1)])
-                .chain((0..h).flat_map(|y| [(0, y), (w - 1, y)]))
-                .map(|(x, y)| photo.get_pixel(x, y).0);
+            let mut border = border_pixels(w, h).map(|(x, y)| photo.get_pixel(x, y).0);
             median_of(&mut border)
         }
         TableColour::Region(r) => {

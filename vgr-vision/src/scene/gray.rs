@@ -3,6 +3,7 @@
 
 use image::GrayImage;
 
+use super::input::border_pixels;
 use super::integral::Integral;
 use crate::threshold::Polarity;
 
@@ -10,11 +11,8 @@ use crate::threshold::Polarity;
 /// `level`: a photo's frame edge is mostly table.
 pub(crate) fn border_polarity(gray: &GrayImage, level: u8) -> Polarity {
     let (w, h) = gray.dimensions();
-    let border = (0..w)
-        .flat_map(|x| [(x, 0), (x, h - 1)])
-        .chain((0..h).flat_map(|y| [(0, y), (w - 1, y)]));
     let (mut bright, mut total) = (0usize, 0usize);
-    for (x, y) in border {
+    for (x, y) in border_pixels(w, h) {
         total += 1;
         bright += usize::from(gray.get_pixel(x, y)[0] > level);
     }

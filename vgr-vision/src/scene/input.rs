@@ -131,6 +131,14 @@ impl<'a> Scene<'a> {
     }
 }
 
+/// The pixels of a `w × h` image's border (corners twice), for the models
+/// that read the table off the frame edge. `w` and `h` are at least 1.
+pub(crate) fn border_pixels(w: u32, h: u32) -> impl Iterator<Item = (u32, u32)> {
+    (0..w)
+        .flat_map(move |x| [(x, 0), (x, h - 1)])
+        .chain((0..h).flat_map(move |y| [(0, y), (w - 1, y)]))
+}
+
 /// True for a usable depth value.
 pub(crate) fn valid_depth(d: f32) -> bool {
     d.is_finite() && d > 0.0

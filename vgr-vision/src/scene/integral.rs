@@ -1,5 +1,5 @@
 //! Summed-area tables: box sums in O(1) per pixel, for the adaptive
-//! threshold and the binary morphology.
+//! threshold's window mean and variance.
 
 /// A `(w + 1) × (h + 1)` summed-area table; entry `(x, y)` holds the sum over
 /// the pixels left of `x` and above `y`.

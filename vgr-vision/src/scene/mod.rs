@@ -281,15 +281,7 @@ impl SceneConfig {
             );
         }
         if let Some(r) = c.region {
-            let finite = [r.left, r.top, r.right, r.bottom]
-                .iter()
-                .all(|v| v.is_finite());
-            if !finite || r.left > r.right || r.top > r.bottom {
-                return invalid(
-                    "choice.region",
-                    format!("not a finite, ordered region: {r:?}"),
-                );
-            }
+            r.validate("choice.region")?;
         }
         match self.background {
             Background::Auto | Background::Global { .. } | Background::Reference { .. } => Ok(()),
@@ -340,15 +332,7 @@ fn validate_colour(m: &ColourModel) -> Result<(), VisionError> {
         });
     }
     if let TableColour::Region(r) = m.table {
-        let finite = [r.left, r.top, r.right, r.bottom]
-            .iter()
-            .all(|v| v.is_finite());
-        if !finite || r.left > r.right || r.top > r.bottom {
-            return Err(VisionError::InvalidParameter {
-                name: "colour.table",
-                reason: format!("not a finite, ordered region: {r:?}"),
-            });
-        }
+        r.validate("colour.table")?;
     }
     Ok(())
 }

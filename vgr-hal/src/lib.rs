@@ -84,16 +84,15 @@
 //! # Ok::<(), GrabberError>(())
 //! ```
 //!
-//! **An arm**: the [`line`](mod@line) module is the complete worked example: a
-//! driver ([`line::LineArm`]) for a controller that speaks text lines over
-//! any `Read + Write` (a serial port, a TCP socket), with its protocol, the
-//! mapping of its replies onto [`ErrorKind`], and a test
-//! (`vgr-hal/tests/line_arm.rs`) that drives it over a loopback TCP socket
-//! against a small controller thread which rejects malformed and
-//! out-of-range commands. Start from it when your controller takes text
-//! commands; for a vendor SDK keep its shape (refuse non-finite targets
-//! before sending, convert units at the boundary, map every failure to a
-//! kind).
+//! **An arm**: `vgr-drivers` has the complete worked example, a driver
+//! (`vgr_drivers::line::LineArm`) for a controller that speaks text lines
+//! over any `Read + Write` (a serial port, a TCP socket), with its protocol,
+//! what the program on the controller must answer, the mapping of its
+//! replies onto [`ErrorKind`], and tests against controller threads over a
+//! loopback socket and over a pseudo-terminal at 9600 baud. Start from it
+//! when your controller takes text commands; for a vendor SDK keep its
+//! shape (refuse non-finite targets before sending, convert units at the
+//! boundary, map every failure to a kind).
 //!
 //! **A gripper**: a parallel-jaw gripper usually has a close command and a
 //! jaw-width reading; `close` reports what the width says.
@@ -150,7 +149,7 @@
 //!
 //! # Handing the devices to vgr
 //!
-//! The sorting cell of the root `vgr` crate is generic over one
+//! The sorting cell of `vgr-cell` is generic over one
 //! [`Camera`] looking down from the tool (eye-in-hand), a second
 //! [`Camera`] fixed beside the work area looking along world `+x` (it
 //! measures the gripper-to-part gap `w`), an [`Arm`] and a [`Gripper`]; it
@@ -159,15 +158,14 @@
 //! time. `vgr-sim` implements all four for the simulated cell, which is
 //! what every vgr example and test runs on.
 
-pub mod line;
-
 use std::time::Duration;
 
 use image::GrayImage;
-pub use vgr_kinematics::WorldPose;
+pub use vgr_types::WorldPose;
 
 /// The kind of a hardware error, shared by every device.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum ErrorKind {
     /// The device did not answer in time (a dropped frame, a silent controller).

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{KinematicsError, ensure_finite};
-use crate::types::{ImageState, WorldOffset, WorldPose};
+use vgr_types::{ImageState, WorldOffset, WorldPose};
 
 /// One calibration measurement: the arm at `pose` saw the (fixed) target at
 /// `state`.

@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, Point3, Rotation3, Vector3};
 
 use crate::error::{KinematicsError, ensure_finite};
-use crate::types::WorldPose;
+use vgr_types::WorldPose;
 
 /// Where the camera sits on the tool: an offset from the θ axis and a small
 /// rotation, both in the tool frame.

@@ -53,7 +53,7 @@ use nalgebra::Matrix4;
 use crate::camera::PinholeCamera;
 use crate::error::{KinematicsError, ensure_finite};
 use crate::side_camera::SideCamera;
-use crate::types::ImageState;
+use vgr_types::ImageState;
 
 /// Below this `|det J|` the state is treated as singular: a command computed
 /// there would be huge. `det J = k·(f/Z)²` is about 66 with the gripper on
@@ -345,9 +345,9 @@ fn finite(m: Matrix4<f64>) -> Result<Matrix4<f64>, KinematicsError> {
 mod tests {
     use super::*;
     use crate::synthetic::point_image_state;
-    use crate::types::WorldPose;
     use nalgebra::Point3;
     use proptest::prelude::*;
+    use vgr_types::WorldPose;
 
     /// Cameras with a misaligned eye-in-hand mount (yaw only: the nominal
     /// model has no pitch or roll) and a side camera at height `side_z`.

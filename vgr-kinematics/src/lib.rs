@@ -46,7 +46,6 @@ mod neural;
 mod side_camera;
 mod synthetic;
 mod two_box;
-mod types;
 
 pub use calibration::CalibrationSample;
 pub use camera::{CameraMount, PinholeCamera};
@@ -57,8 +56,8 @@ pub use neural::{InputDomain, NeuralCalibration, NeuralConfig};
 pub use side_camera::SideCamera;
 pub use synthetic::point_image_state;
 pub use two_box::{MM_PER_INCH, SampleBox, TwoBoxWorkspace};
-pub use types::{ImageState, WorldOffset, WorldPose};
 pub use vgr_nn::{TrainConfig, TrainReport};
+pub use vgr_types::{ImageState, WorldOffset, WorldPose};
 
 /// Computed kinematics: the single open-loop move of the hybrid positioner.
 ///

@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::ComputedKinematics;
 use crate::calibration::{CalibrationSample, check_samples, least_squares, offset_to_desired};
 use crate::error::{KinematicsError, ensure_finite};
-use crate::types::{ImageState, WorldOffset};
+use vgr_types::{ImageState, WorldOffset};
 
 /// `w = constant + per_mm·z + linear·u + quadratic·u²`: the side-camera
 /// gap as a function of the tool height `z` and of the eye-in-hand `u`,

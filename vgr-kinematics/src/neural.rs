@@ -7,7 +7,7 @@ use vgr_nn::{Dataset, Mlp, TrainConfig, TrainReport};
 use crate::ComputedKinematics;
 use crate::calibration::{CalibrationSample, check_samples, offset_to_desired};
 use crate::error::{KinematicsError, ensure_finite};
-use crate::types::{ImageState, WorldOffset};
+use vgr_types::{ImageState, WorldOffset};
 
 /// How to build a [`NeuralCalibration`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,7 +6,7 @@ use nalgebra::{Point3, Vector3};
 use crate::camera::PinholeCamera;
 use crate::error::{KinematicsError, ensure_finite};
 use crate::side_camera::SideCamera;
-use crate::types::{ImageState, WorldPose};
+use vgr_types::{ImageState, WorldPose};
 
 /// The [`ImageState`] of a point target whose top centre is at `target`
 /// (world, mm) with a marked direction at world angle `target_angle` (rad,

@@ -6,7 +6,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{KinematicsError, ensure_finite};
-use crate::types::WorldPose;
+use vgr_types::WorldPose;
 
 /// Millimetres per inch.
 pub const MM_PER_INCH: f64 = 25.4;

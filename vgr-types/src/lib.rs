@@ -1,4 +1,21 @@
-use nalgebra::Vector4;
+//! The value types every vgr layer shares, with no dependencies (features:
+//! `serde` for derives, `nalgebra` for `Vector4<f64>` conversions).
+//!
+//! Frames and units are those of `vgr-kinematics`: a [`WorldPose`] is the
+//! arm's tool point (the centre between the fingertips) in world millimetres,
+//! `z` up with the table top at `z = 0`, and its heading θ in radians
+//! counter-clockwise about world `z` seen from above. An [`ImageState`] is
+//! what the positioner regulates: the target centroid `(u, v)` in the
+//! eye-in-hand image, the side-camera gap `w`, and the target angle θ.
+//!
+//! ```
+//! use vgr_types::{ImageState, WorldOffset, WorldPose};
+//!
+//! let home = WorldPose::new(0.0, 0.0, 200.0, 0.0);
+//! let there = home + WorldOffset::new(10.0, 0.0, -50.0, 0.25);
+//! assert_eq!(there.to_array(), [10.0, 0.0, 150.0, 0.25]);
+//! assert!(!ImageState::new(f64::NAN, 0.0, 0.0, 0.0).is_finite());
+//! ```
 
 /// A 4-DOF tool pose in the world: position in mm, rotation about world `z`
 /// in radians.
@@ -45,7 +62,7 @@ pub struct ImageState {
     pub theta: f64,
 }
 
-macro_rules! vector4_conversions {
+macro_rules! four_components {
     ($t:ident, $a:ident, $b:ident, $c:ident, $d:ident) => {
         impl $t {
             /// Creates a value from its four components.
@@ -53,13 +70,13 @@ macro_rules! vector4_conversions {
                 Self { $a, $b, $c, $d }
             }
 
-            /// The components as a column vector, in declaration order.
-            pub fn to_vector(&self) -> Vector4<f64> {
-                Vector4::new(self.$a, self.$b, self.$c, self.$d)
+            /// The components as an array, in declaration order.
+            pub const fn to_array(&self) -> [f64; 4] {
+                [self.$a, self.$b, self.$c, self.$d]
             }
 
-            /// Builds a value from a column vector, in declaration order.
-            pub fn from_vector(v: &Vector4<f64>) -> Self {
+            /// Builds a value from an array, in declaration order.
+            pub const fn from_array(v: [f64; 4]) -> Self {
                 Self::new(v[0], v[1], v[2], v[3])
             }
 
@@ -72,23 +89,50 @@ macro_rules! vector4_conversions {
             }
         }
 
-        impl From<$t> for Vector4<f64> {
+        impl From<[f64; 4]> for $t {
+            fn from(value: [f64; 4]) -> Self {
+                Self::from_array(value)
+            }
+        }
+
+        impl From<$t> for [f64; 4] {
+            fn from(value: $t) -> Self {
+                value.to_array()
+            }
+        }
+
+        #[cfg(feature = "nalgebra")]
+        impl $t {
+            /// The components as a column vector, in declaration order.
+            pub fn to_vector(&self) -> nalgebra::Vector4<f64> {
+                nalgebra::Vector4::new(self.$a, self.$b, self.$c, self.$d)
+            }
+
+            /// Builds a value from a column vector, in declaration order.
+            pub fn from_vector(v: &nalgebra::Vector4<f64>) -> Self {
+                Self::new(v[0], v[1], v[2], v[3])
+            }
+        }
+
+        #[cfg(feature = "nalgebra")]
+        impl From<$t> for nalgebra::Vector4<f64> {
             fn from(value: $t) -> Self {
                 value.to_vector()
             }
         }
 
-        impl From<Vector4<f64>> for $t {
-            fn from(value: Vector4<f64>) -> Self {
+        #[cfg(feature = "nalgebra")]
+        impl From<nalgebra::Vector4<f64>> for $t {
+            fn from(value: nalgebra::Vector4<f64>) -> Self {
                 Self::from_vector(&value)
             }
         }
     };
 }
 
-vector4_conversions!(WorldPose, x, y, z, theta);
-vector4_conversions!(WorldOffset, dx, dy, dz, dtheta);
-vector4_conversions!(ImageState, u, v, w, theta);
+four_components!(WorldPose, x, y, z, theta);
+four_components!(WorldOffset, dx, dy, dz, dtheta);
+four_components!(ImageState, u, v, w, theta);
 
 impl ImageState {
     /// The image angle `theta` of this crate (counter-clockwise as the image
@@ -100,7 +144,7 @@ impl ImageState {
     /// `theta` in `[−π/2, π/2)`.
     ///
     /// ```
-    /// use vgr_kinematics::ImageState;
+    /// use vgr_types::ImageState;
     /// // A bar whose right end is lower on screen (+v) than its left end:
     /// // vision reads +0.3 rad, the displayed (counter-clockwise) angle is −0.3.
     /// let theta = ImageState::theta_from_pixel_angle(0.3);
@@ -146,3 +190,24 @@ impl std::ops::Add<WorldOffset> for WorldPose {
         self.offset_by(&rhs)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsets_invert_and_arrays_round_trip() {
+        let a = WorldPose::new(1.0, -2.0, 30.0, 0.5);
+        let b = WorldPose::new(-4.0, 6.0, 10.0, -1.0);
+        let o = a.offset_to(&b);
+        assert_eq!(o, WorldOffset::new(-5.0, 8.0, -20.0, -1.5));
+        assert_eq!(a + o, b);
+        assert_eq!(WorldPose::from(b.to_array()), b);
+        assert!(!WorldPose::new(0.0, f64::INFINITY, 0.0, 0.0).is_finite());
+    }
+}
+
+// The README's examples run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -24,7 +24,7 @@
 //! ```
 //! use std::io::{Cursor, Read, Write};
 //! use vgr_hal::{Arm, ErrorKind, Error as _, WorldPose};
-//! use vgr_hal::line::LineArm;
+//! use vgr_drivers::line::LineArm;
 //!
 //! /// A stand-in for a serial port: canned replies in, commands out.
 //! struct Scripted { replies: Cursor<Vec<u8>>, sent: Vec<u8> }
@@ -48,14 +48,14 @@
 //! assert!((pose.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
 //! let sent = String::from_utf8(arm.into_inner().sent).unwrap();
 //! assert!(sent.starts_with("MOVE 10.0000 20.0000 150.0000 90.000000\n"));
-//! # Ok::<(), vgr_hal::line::LineArmError>(())
+//! # Ok::<(), vgr_drivers::line::LineArmError>(())
 //! ```
 
 use std::io::{self, BufRead, BufReader, Read, Write};
 
 use thiserror::Error;
 
-use crate::{Arm, ErrorKind, ErrorType, WorldPose};
+use vgr_hal::{Arm, ErrorKind, ErrorType, WorldPose};
 
 /// Longest reply line the driver accepts, bytes.
 pub const MAX_LINE: u64 = 256;
@@ -87,7 +87,7 @@ pub enum LineArmError {
     NotFinite(WorldPose),
 }
 
-impl crate::Error for LineArmError {
+impl vgr_hal::Error for LineArmError {
     fn kind(&self) -> ErrorKind {
         match self {
             LineArmError::Io(e) => match e.kind() {

@@ -10,7 +10,7 @@ use std::thread::{self, JoinHandle};
 use std::time::Duration;
 
 use proptest::prelude::*;
-use vgr_hal::line::{LineArm, LineArmError, format_pose, parse_pose};
+use vgr_drivers::line::{LineArm, LineArmError, format_pose, parse_pose};
 use vgr_hal::{Arm, Error as _, ErrorKind, WorldPose};
 
 /// How the controller misbehaves, if at all.
@@ -356,7 +356,7 @@ fn a_too_long_reply_is_refused_and_the_next_reply_is_read_in_step() {
     let mut replies = b"POS ".to_vec();
     replies.extend(std::iter::repeat_n(
         b'1',
-        2 * vgr_hal::line::MAX_LINE as usize,
+        2 * vgr_drivers::line::MAX_LINE as usize,
     ));
     replies.extend_from_slice(b"\nOK\n");
     let mut arm = scripted(&replies);

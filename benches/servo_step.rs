@@ -38,14 +38,15 @@ fn pd_step(c: &mut Criterion) {
 /// to the same start, so every iteration sees the same scene).
 #[cfg(feature = "sim")]
 fn simulated_iteration(c: &mut Criterion) {
+    use vgr::cell::Devices;
+    use vgr::cell::positioning::{Positioner, VisionEstimator};
     use vgr::hal::{Arm, WorldPose};
-    use vgr::positioning::{Positioner, Rig, VisionEstimator};
     use vgr::sim::{LibraryPart, PartPose, SimCell, SimConfig};
 
     let cell = SimCell::new(SimConfig::default(), 1).expect("valid cell");
     cell.place_part(LibraryPart::GoodCup.part(), PartPose::new(0.0, 0.0, 0.0))
         .expect("on the table");
-    let mut rig = Rig::new(cell.eye_camera(), cell.side_camera(), cell.arm());
+    let mut rig = Devices::new(cell.eye_camera(), cell.side_camera(), cell.arm(), ());
     let start = WorldPose::new(-25.0, 10.0, 230.0, 0.0);
     rig.move_to(start).expect("reachable");
     let geometry = ServoGeometry::default();

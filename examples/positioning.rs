@@ -19,50 +19,38 @@ mod plot;
 
 use std::path::{Path, PathBuf};
 
+use clap::Parser;
 use image::{GrayImage, imageops};
+use indicatif::ProgressBar;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use vgr::cell::positioning::{Positioner, PositioningRun, VisionEstimator};
+use vgr::cell::{CalibrationPlan, Devices, record_and_fit};
 use vgr::hal::WorldPose;
 use vgr::kinematics::ServoGeometry;
-use vgr::positioning::{
-    Calibration, CalibrationPlan, Positioner, PositioningRun, Rig, VisionEstimator,
-};
 use vgr::servo::{GainSchedule, ServoConfig, Strategy};
 use vgr::sim::{LibraryPart, PartPose, SimArm, SimCamera, SimCell, SimConfig};
 
-type SimRig = Rig<SimCamera, SimCamera, SimArm>;
+type SimRig = Devices<SimCamera, SimCamera, SimArm, ()>;
 type AnyError = Box<dyn std::error::Error>;
 
 /// The grasping state of §8.3: the target centred, 155 px gap in the side view.
 const DESIRED_W: f64 = 155.0;
 
+/// The positioning experiments of thesis §8.1–§8.2 on the simulated cell:
+/// calibration, the single computed move, servoing to ±5 px, random starts.
+#[derive(Debug, Parser)]
+#[command(version, about)]
 struct Args {
+    /// Seed of the simulator and of the random starts.
+    #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Random starts for the robustness table.
+    #[arg(long, default_value_t = 200)]
     starts: usize,
+    /// Where the plots and frame sequences go.
+    #[arg(long, default_value = "out/positioning")]
     out: PathBuf,
-}
-
-fn parse_args() -> Result<Args, AnyError> {
-    let mut args = Args {
-        seed: 1,
-        starts: 200,
-        out: PathBuf::from("out/positioning"),
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--seed" => args.seed = value()?.parse()?,
-            "--starts" => args.starts = value()?.parse()?,
-            "--out" => args.out = PathBuf::from(value()?),
-            "--help" | "-h" => {
-                println!("positioning [--seed N] [--starts N] [--out DIR]");
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown argument {other}").into()),
-        }
-    }
-    Ok(args)
 }
 
 /// One experiment: a part at a place, the arm at a start.
@@ -263,10 +251,11 @@ impl Summary {
 }
 
 fn main() -> Result<(), AnyError> {
-    let args = parse_args()?;
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
+    let args = Args::parse();
     std::fs::create_dir_all(&args.out)?;
     let cell = SimCell::new(SimConfig::default(), args.seed)?;
-    let mut rig = Rig::new(cell.eye_camera(), cell.side_camera(), cell.arm());
+    let mut rig = Devices::new(cell.eye_camera(), cell.side_camera(), cell.arm(), ());
     let geometry = ServoGeometry::default();
     let base = Positioner::new(Strategy::VisualServo, geometry, VisionEstimator::default());
     let desired = base.default_desired(DESIRED_W);
@@ -280,7 +269,7 @@ fn main() -> Result<(), AnyError> {
     };
     set_scene(&cell, &mut rig, &calibration_scene)?;
     let plan = CalibrationPlan::default();
-    let calibration = Calibration::record_and_fit(&base, &mut rig, &desired, &plan)?;
+    let calibration = record_and_fit(&base, &mut rig, &desired, &plan)?;
     let report = calibration.neural.report();
     println!(
         "Calibration: reference pose ({:.1}, {:.1}, {:.1}) mm; {} grid samples, {} two-box samples ({} planned poses skipped); network {} epochs, final error {:.4}",
@@ -295,12 +284,12 @@ fn main() -> Result<(), AnyError> {
     );
     // The tuned per-strategy presets, and Table 1 (scaled) for every strategy
     // as the thesis ran it.
-    let positioner = |strategy: Strategy| calibration.positioner(&base, strategy);
-    let thesis = |strategy: Strategy| {
-        calibration
-            .positioner(&base, strategy)
-            .with_gains(GainSchedule::thesis())
+    let positioner = |strategy: Strategy| {
+        base.clone()
+            .with_strategy(strategy)
+            .with_calibration(&calibration.calibration)
     };
+    let thesis = |strategy: Strategy| positioner(strategy).with_gains(GainSchedule::thesis());
 
     // 2.–3. The thesis' trials: 8 cup starts, then four other parts.
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ 0x5eed);
@@ -506,7 +495,9 @@ fn main() -> Result<(), AnyError> {
     let mut summaries: Vec<Summary> = Strategy::ALL.into_iter().map(Summary::new).collect();
     let mut thesis_summaries: Vec<Summary> = Strategy::ALL.into_iter().map(Summary::new).collect();
     let mut wide_count = 0;
+    let progress = ProgressBar::new(args.starts as u64).with_message("random starts");
     for n in 0..args.starts {
+        progress.inc(1);
         let wide = n % 5 == 4;
         wide_count += usize::from(wide);
         let scene = random_scene(&mut rng, &all_parts, wide, &cell, &mut rig, &base)?;
@@ -519,6 +510,7 @@ fn main() -> Result<(), AnyError> {
             thesis_summaries[k].add(&run, &p.config.envelope);
         }
     }
+    progress.finish_and_clear();
     println!();
     println!(
         "{} random starts (seed {}; {} drawn from a wider region than the training boxes)",

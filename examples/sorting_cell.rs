@@ -15,136 +15,154 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use vgr::cell::scenarios::{
-    Scenario, approach_move, random_scenarios, sim_devices, thesis_scenarios,
-};
+use clap::{Parser, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use vgr::cell::positioning::{Positioner, VisionEstimator};
 use vgr::cell::{
-    Calibrations, CellConfig, Outcome, PartRecord, SortingCell, calibrate,
+    Calibration, CellConfig, Devices, PartRecord, SequenceFrames, SortingCell, calibrate,
     measure_grasp_correction, quick_calibration_plan,
 };
-use vgr::positioning::Rig;
+use vgr::scenarios::{Scenario, approach_move, random_scenarios, sim_devices, thesis_scenarios};
 use vgr::servo::Strategy;
 use vgr::sim::{LibraryPart, Nudge, PartPose, SimCell, SimConfig};
 
+/// The positioning strategy, as the command line names it.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum StrategyArg {
+    /// Pure visual servoing (no calibration run).
+    VisualServo,
+    /// One move by the linear calibration, then servoing.
+    LookAndMove,
+    /// One move by the neural calibration, then servoing (the thesis' cell).
+    Neural,
+}
+
+impl From<StrategyArg> for Strategy {
+    fn from(s: StrategyArg) -> Self {
+        match s {
+            StrategyArg::VisualServo => Strategy::VisualServo,
+            StrategyArg::LookAndMove => Strategy::LookAndMoveHybrid,
+            StrategyArg::Neural => Strategy::NeuralHybrid,
+        }
+    }
+}
+
+/// The sorting cell of thesis §8.3 on the simulated cell: calibrate, sort the
+/// thesis' scenarios, a pushed cup and a seeded random batch, print the table.
+#[derive(Debug, Parser)]
+#[command(version, about)]
 struct Args {
+    /// Seed of the simulator and of the random batch.
+    #[arg(long, default_value_t = 7)]
     seed: u64,
+    /// Random parts after the thesis scenarios.
+    #[arg(long, default_value_t = 8)]
     parts: usize,
-    strategy: Option<Strategy>,
+    /// Positioning strategy (default: the configuration's, the neural hybrid).
+    #[arg(long, value_enum)]
+    strategy: Option<StrategyArg>,
+    /// A TOML cell configuration (see examples/cell.toml).
+    #[arg(long)]
     config: Option<PathBuf>,
+    /// Where the nine-frame sequence of each part is written.
+    #[arg(long, default_value = "out/sorting")]
     out: PathBuf,
 }
 
-fn parse_args() -> Result<Args, String> {
-    let mut args = Args {
-        seed: 7,
-        parts: 8,
-        strategy: None,
-        config: None,
-        out: PathBuf::from("out/sorting"),
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--seed" => args.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
-            "--parts" => args.parts = value()?.parse().map_err(|e| format!("--parts: {e}"))?,
-            "--strategy" => {
-                args.strategy = Some(match value()?.as_str() {
-                    "visual-servo" | "vs" => Strategy::VisualServo,
-                    "look-and-move" | "lm" => Strategy::LookAndMoveHybrid,
-                    "neural" | "nn" => Strategy::NeuralHybrid,
-                    other => return Err(format!("unknown strategy {other:?}")),
-                })
-            }
-            "--config" => args.config = Some(PathBuf::from(value()?)),
-            "--out" => args.out = PathBuf::from(value()?),
-            "-h" | "--help" => {
-                println!(
-                    "sorting_cell [--seed N] [--parts N] [--strategy visual-servo|look-and-move|neural] \
-                     [--config FILE] [--out DIR]"
-                );
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown option {other:?} (try --help)")),
-        }
-    }
-    Ok(args)
-}
-
 fn main() -> std::process::ExitCode {
-    match run() {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
+    match run(Args::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("sorting_cell: {e}");
+            log::error!("{e}");
             std::process::ExitCode::FAILURE
         }
     }
 }
 
-fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let args = parse_args()?;
+fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let wall = Instant::now();
     let mut config = match &args.config {
         Some(path) => CellConfig::from_toml_file(path)?,
         None => CellConfig::default(),
     };
     if let Some(s) = args.strategy {
-        config.positioning.strategy = s;
+        config.positioning.strategy = s.into();
     }
     std::fs::create_dir_all(&args.out)?;
 
     let sim = SimCell::new(SimConfig::default(), args.seed)?;
-    println!(
+    log::info!(
         "strategy: {}; seed {}; {} random parts after the thesis scenarios",
-        config.positioning.strategy, args.seed, args.parts
+        config.positioning.strategy,
+        args.seed,
+        args.parts
     );
     // Visual servoing needs no computed kinematics; the hybrids do.
-    let calibrations = match config.positioning.strategy {
-        Strategy::VisualServo => Calibrations::default(),
+    let calibration = match config.positioning.strategy {
+        Strategy::VisualServo => Calibration::default(),
         _ => calibrate_on(&sim, &config)?,
     };
     if config.motion.grasp_correction_mm == [0.0, 0.0] {
         config.motion.grasp_correction_mm = grasp_correction_on(&sim, &config)?;
     }
-    let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibrations.clone())?;
+    let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibration.clone())?;
     let clock = sim.clone();
     cell = cell.with_clock(move || clock.time().as_secs_f64());
 
     let thesis = thesis_scenarios();
     let random = random_scenarios(args.seed, args.parts);
     let total = thesis.len() + 1 + random.len();
+    let progress = ProgressBar::new(total as u64).with_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} parts {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let mut rows = Vec::new();
-    let mut report =
-        |scenario: &Scenario, record: PartRecord| -> Result<(), Box<dyn std::error::Error>> {
-            let i = rows.len();
-            println!(
+    let mut report = |scenario: &Scenario,
+                      record: PartRecord,
+                      frames: &SequenceFrames|
+     -> Result<(), Box<dyn std::error::Error>> {
+        let i = rows.len();
+        progress.suspend(|| {
+            log::info!(
                 "[{:>2}/{total}] {:<30} {} in {:.1} s sim",
                 i + 1,
                 scenario.name,
                 record.outcome,
                 record.time_s.unwrap_or(f64::NAN)
-            );
-            let file = args
-                .out
-                .join(format!("{:02}_{}.png", i + 1, slug(&scenario.name)));
-            record
-                .sequence_image(&format!("{} {}", i + 1, scenario.name.to_uppercase()), 2)
-                .save(&file)?;
-            rows.push((scenario.clone(), scenario.expected(), record));
-            Ok(())
-        };
+            )
+        });
+        progress.inc(1);
+        let file = args
+            .out
+            .join(format!("{:02}_{}.png", i + 1, slug(&scenario.name)));
+        frames
+            .sequence_image(
+                &record,
+                &format!("{} {}", i + 1, scenario.name.to_uppercase()),
+                2,
+            )
+            .save(&file)?;
+        rows.push((scenario.clone(), scenario.expected(), record));
+        Ok(())
+    };
+    // The cell keeps no frames; this observer keeps each cycle's for its picture.
+    let mut frames = SequenceFrames::new();
     for scenario in &thesis {
         scenario.present(&sim)?;
-        report(scenario, cell.sort_one())?;
+        let record = cell.sort_one_observed(&mut frames);
+        report(scenario, record, &frames)?;
     }
-    let (scenario, record) = recovery_demo(args.seed, &config, &calibrations)?;
-    report(&scenario, record)?;
+    let (scenario, record, demo_frames) = recovery_demo(args.seed, &config, &calibration)?;
+    report(&scenario, record, &demo_frames)?;
     for scenario in &random {
         scenario.present(&sim)?;
-        report(scenario, cell.sort_one())?;
+        let record = cell.sort_one_observed(&mut frames);
+        report(scenario, record, &frames)?;
     }
+    progress.finish_and_clear();
     print_table(&rows);
-    println!("wall time {:.2} s", wall.elapsed().as_secs_f64());
+    log::info!("wall time {:.2} s", wall.elapsed().as_secs_f64());
     Ok(())
 }
 
@@ -155,20 +173,22 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
 fn recovery_demo(
     seed: u64,
     config: &CellConfig,
-    calibrations: &Calibrations,
-) -> Result<(Scenario, PartRecord), Box<dyn std::error::Error>> {
+    calibration: &Calibration,
+) -> Result<(Scenario, PartRecord, SequenceFrames), Box<dyn std::error::Error>> {
     let mut scenario = thesis_scenarios().remove(0);
-    let fresh = |scenario: &Scenario| -> Result<PartRecord, Box<dyn std::error::Error>> {
+    let fresh = |scenario: &Scenario| -> Result<_, Box<dyn std::error::Error>> {
         let sim = SimCell::new(SimConfig::default(), seed)?;
         scenario.present(&sim)?;
         let clock = sim.clone();
-        let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibrations.clone())?
+        let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibration.clone())?
             .with_clock(move || clock.time().as_secs_f64());
-        Ok(cell.sort_one())
+        let mut frames = SequenceFrames::new();
+        let record = cell.sort_one_observed(&mut frames);
+        Ok((record, frames))
     };
-    let dry = fresh(&scenario)?;
+    let (dry, dry_frames) = fresh(&scenario)?;
     let Some(at_move) = approach_move(&dry) else {
-        return Ok((scenario, dry));
+        return Ok((scenario, dry, dry_frames));
     };
     scenario.name = "good cup, pushed at approach".into();
     scenario.faults.nudge = Some(Nudge {
@@ -177,7 +197,8 @@ fn recovery_demo(
         dy: -15.0,
         dtheta: 0.3,
     });
-    Ok((scenario.clone(), fresh(&scenario)?))
+    let (record, frames) = fresh(&scenario)?;
+    Ok((scenario, record, frames))
 }
 
 /// The hand-eye residual, measured on a good cup placed at a known spot.
@@ -191,17 +212,17 @@ fn grasp_correction_on(
         LibraryPart::GoodCup.part(),
         PartPose::new(spot[0], spot[1], 0.0),
     )?;
-    let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
+    let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
     // Over the part as every cycle sees it: centred, at the grasp height.
     let geometry = vgr::kinematics::ServoGeometry::from_cameras(
         &config.eye_camera,
         &config.side_camera,
         -config.side_camera.position[0],
     )?;
-    let positioner = vgr::positioning::Positioner::new(
+    let positioner = Positioner::new(
         Strategy::VisualServo,
         geometry,
-        vgr::positioning::VisionEstimator {
+        VisionEstimator {
             eye: config.vision.target,
             side: config.vision.side,
         },
@@ -215,9 +236,12 @@ fn grasp_correction_on(
         .require_converged()?;
     let correction = measure_grasp_correction(&mut rig, config, spot, 5)?;
     sim.clear_parts();
-    println!(
+    log::info!(
         "grasp correction measured on a cup at ({:.0}, {:.0}) mm: ({:+.2}, {:+.2}) mm in the tool frame",
-        spot[0], spot[1], correction[0], correction[1]
+        spot[0],
+        spot[1],
+        correction[0],
+        correction[1]
     );
     Ok(correction)
 }
@@ -226,16 +250,16 @@ fn grasp_correction_on(
 fn calibrate_on(
     sim: &SimCell,
     config: &CellConfig,
-) -> Result<Calibrations, Box<dyn std::error::Error>> {
+) -> Result<Calibration, Box<dyn std::error::Error>> {
     let t = Instant::now();
     let t_sim = sim.time().as_secs_f64();
     sim.clear_parts();
     sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))?;
-    let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
-    let (calibrations, run) = calibrate(&mut rig, config, &quick_calibration_plan())?;
+    let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
+    let run = calibrate(&mut rig, config, &quick_calibration_plan())?;
     sim.clear_parts();
     let training = run.neural.report();
-    println!(
+    log::info!(
         "calibrated on a good cup: reference w = {:.1} px at z = {:.1} mm; linear on {} samples, \
          network on {} ({} epochs, error {:.4}), {} skipped; {:.1} s wall, {:.0} s simulated",
         run.reference_state.w,
@@ -248,7 +272,7 @@ fn calibrate_on(
         t.elapsed().as_secs_f64(),
         sim.time().as_secs_f64() - t_sim,
     );
-    Ok(calibrations)
+    Ok(run.calibration)
 }
 
 fn slug(name: &str) -> String {
@@ -263,7 +287,7 @@ fn slug(name: &str) -> String {
         .collect()
 }
 
-fn print_table(rows: &[(Scenario, vgr::cell::Decision, PartRecord)]) {
+fn print_table(rows: &[(Scenario, vgr::cell::Grade, PartRecord)]) {
     println!();
     println!(
         "{:<3} {:<28} {:<7} {:>7} {:<7} {:<4} {:>4} {:>6} {:>3} {:<22} {:>6}",
@@ -276,7 +300,7 @@ fn print_table(rows: &[(Scenario, vgr::cell::Decision, PartRecord)]) {
     let mut iterations = Vec::new();
     for (i, (s, truth, r)) in rows.iter().enumerate() {
         iterations.extend(r.positioning_iterations());
-        let ok = r.decision.map(|d| d == *truth);
+        let ok = r.grade.map(|d| d == *truth);
         if ok == Some(true) && r.outcome.is_sorted() {
             correct += 1;
         }
@@ -294,7 +318,7 @@ fn print_table(rows: &[(Scenario, vgr::cell::Decision, PartRecord)]) {
             s.name,
             truth.as_str(),
             r.compactness.map_or("-".into(), |c| format!("{c:.3}")),
-            r.decision.map_or("-", |d| d.as_str()),
+            r.grade.map_or("-", |d| d.as_str()),
             match ok {
                 Some(true) => "yes",
                 Some(false) => "NO",
@@ -311,7 +335,7 @@ fn print_table(rows: &[(Scenario, vgr::cell::Decision, PartRecord)]) {
             ),
             r.time_s.unwrap_or(f64::NAN)
         );
-        if !matches!(r.outcome, Outcome::Sorted { .. }) {
+        if !r.outcome.is_sorted() {
             println!("      {}", r.outcome);
         }
     }

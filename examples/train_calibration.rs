@@ -12,37 +12,39 @@ mod plot;
 
 use std::path::PathBuf;
 
+use clap::Parser;
+use vgr::cell::positioning::{Positioner, VisionEstimator};
+use vgr::cell::{CalibrationPlan, Devices, record_and_fit};
 use vgr::hal::WorldPose;
 use vgr::kinematics::{ComputedKinematics, ServoGeometry};
-use vgr::positioning::{Calibration, CalibrationPlan, Positioner, Rig, VisionEstimator};
 use vgr::servo::Strategy;
 use vgr::sim::{LibraryPart, PartPose, SimCell, SimConfig};
 
 type AnyError = Box<dyn std::error::Error>;
 
+/// Records the calibration sets on the simulated cell, fits both models,
+/// plots the training and saves the models.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Args {
+    /// Seed of the simulator, the two-box sampler and the network.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Where the plot and the models go.
+    #[arg(long, default_value = "out/calibration")]
+    out: PathBuf,
+}
+
 fn main() -> Result<(), AnyError> {
-    let mut seed = 1u64;
-    let mut out = PathBuf::from("out/calibration");
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--seed" => seed = value()?.parse()?,
-            "--out" => out = PathBuf::from(value()?),
-            "--help" | "-h" => {
-                println!("train_calibration [--seed N] [--out DIR]");
-                return Ok(());
-            }
-            other => return Err(format!("unknown argument {other}").into()),
-        }
-    }
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
+    let Args { seed, out } = Args::parse();
     std::fs::create_dir_all(&out)?;
 
     let cell = SimCell::new(SimConfig::default(), seed)?;
     let cup = LibraryPart::GoodCup.part();
     let height = cup.height();
     cell.place_part(cup, PartPose::new(0.0, 0.0, 0.0))?;
-    let mut rig = Rig::new(cell.eye_camera(), cell.side_camera(), cell.arm());
+    let mut rig = Devices::new(cell.eye_camera(), cell.side_camera(), cell.arm(), ());
     let geometry = ServoGeometry::default();
     // Start roughly above the cup, well above the grasping height.
     rig.move_to(WorldPose::new(
@@ -58,7 +60,7 @@ fn main() -> Result<(), AnyError> {
     plan.neural.seed = seed;
 
     let started = std::time::Instant::now();
-    let calibration = Calibration::record_and_fit(&base, &mut rig, &desired, &plan)?;
+    let calibration = record_and_fit(&base, &mut rig, &desired, &plan)?;
     let elapsed = started.elapsed().as_secs_f64();
     let report = calibration.neural.report();
     println!(

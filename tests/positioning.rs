@@ -2,11 +2,11 @@
 //! the simulator's ground truth, and every failure path with its typed outcome.
 
 use image::GrayImage;
-use vgr::Error;
+use vgr::cell::positioning::{Positioner, StateEstimator, VisionEstimator};
+use vgr::cell::{Devices, Error};
 use vgr::hal::{ErrorKind, WorldPose};
 use vgr::kinematics::{ImageState, ServoGeometry};
-use vgr::positioning::{Positioner, Rig, StateEstimator, VisionEstimator};
-use vgr::servo::{Envelope, Outcome, Phase, ServoConfig, ServoError, Strategy};
+use vgr::servo::{Envelope, Phase, PositioningOutcome, ServoConfig, ServoError, Strategy};
 use vgr::sim::{Faults, LibraryPart, PartPose, SimArm, SimCamera, SimCell, SimConfig};
 use vgr::vision::VisionError;
 
@@ -20,8 +20,8 @@ fn cell_with_cup(seed: u64, at: (f64, f64), config: SimConfig) -> SimCell {
     cell
 }
 
-fn rig(cell: &SimCell) -> Rig<SimCamera, SimCamera, SimArm> {
-    Rig::new(cell.eye_camera(), cell.side_camera(), cell.arm())
+fn rig(cell: &SimCell) -> Devices<SimCamera, SimCamera, SimArm, ()> {
+    Devices::new(cell.eye_camera(), cell.side_camera(), cell.arm(), ())
 }
 
 fn positioner(strategy: Strategy) -> Positioner {
@@ -157,14 +157,17 @@ fn a_vanished_target_ends_the_run_target_lost() {
         .run(&mut rig, &p.default_desired(DESIRED_W))
         .expect("no hardware error");
     assert!(
-        matches!(run.outcome, Outcome::TargetLost { iterations: 2 }),
+        matches!(
+            run.outcome,
+            PositioningOutcome::TargetLost { iterations: 2 }
+        ),
         "{}",
         run.outcome
     );
     assert!(run.lost_because.is_some(), "the vision error is kept");
     assert!(matches!(
         run.require_converged(),
-        Err(Error::Positioning(Outcome::TargetLost { .. }))
+        Err(Error::NotConverged(PositioningOutcome::TargetLost { .. }))
     ));
 }
 
@@ -189,7 +192,7 @@ fn a_command_beyond_the_envelope_is_unsafe_and_not_sent() {
     let run = p
         .run(&mut rig, &p.default_desired(DESIRED_W))
         .expect("no hardware error");
-    let Outcome::Unsafe {
+    let PositioningOutcome::Unsafe {
         rejected,
         iterations,
     } = run.outcome
@@ -224,11 +227,14 @@ fn an_arm_fault_mid_run_surfaces_with_its_kind() {
     let error = p
         .run(&mut rig, &p.default_desired(DESIRED_W))
         .expect_err("the arm faults");
-    assert_eq!(error.hardware_kind(), Some(ErrorKind::Fault));
+    assert_eq!(
+        error.hardware_kind(),
+        Some((vgr::cell::Device::Arm, ErrorKind::Fault))
+    );
     assert!(matches!(
         error,
         Error::Hardware {
-            device: vgr::Device::Arm,
+            device: vgr::cell::Device::Arm,
             ..
         }
     ));

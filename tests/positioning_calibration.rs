@@ -5,9 +5,10 @@
 
 use std::sync::OnceLock;
 
+use vgr::cell::positioning::{Positioner, VisionEstimator};
+use vgr::cell::{CalibrationPlan, CalibrationReport, Devices, GridSpec, record_and_fit};
 use vgr::hal::WorldPose;
 use vgr::kinematics::{ComputedKinematics, KinematicsError, SampleBox, ServoGeometry};
-use vgr::positioning::{Calibration, CalibrationPlan, GridSpec, Positioner, Rig, VisionEstimator};
 use vgr::servo::{GainSchedule, KinematicsSource, Phase, ServoConfig, Strategy};
 use vgr::sim::{LibraryPart, PartPose, SimArm, SimCamera, SimCell, SimConfig};
 
@@ -22,18 +23,21 @@ fn base() -> Positioner {
     )
 }
 
-fn cell_with_cup(seed: u64, at: (f64, f64)) -> (SimCell, Rig<SimCamera, SimCamera, SimArm>) {
+fn cell_with_cup(
+    seed: u64,
+    at: (f64, f64),
+) -> (SimCell, Devices<SimCamera, SimCamera, SimArm, ()>) {
     let cell = SimCell::new(SimConfig::default(), seed).expect("valid config");
     cell.place_part(LibraryPart::GoodCup.part(), PartPose::new(at.0, at.1, 0.0))
         .expect("on the table");
-    let rig = Rig::new(cell.eye_camera(), cell.side_camera(), cell.arm());
+    let rig = Devices::new(cell.eye_camera(), cell.side_camera(), cell.arm(), ());
     (cell, rig)
 }
 
 /// A smaller plan than the thesis' (45 grid points, 300 two-box points) so
 /// the test stays fast in debug builds.
-fn calibration() -> &'static Calibration {
-    static CALIBRATION: OnceLock<Calibration> = OnceLock::new();
+fn calibration() -> &'static CalibrationReport {
+    static CALIBRATION: OnceLock<CalibrationReport> = OnceLock::new();
     CALIBRATION.get_or_init(|| {
         let (_cell, mut rig) = cell_with_cup(21, (0.0, 0.0));
         rig.move_to(WorldPose::new(-30.0, -8.0, CUP_HEIGHT + 130.0, 0.0))
@@ -54,7 +58,7 @@ fn calibration() -> &'static Calibration {
             ..plan.two_box.lower
         };
         let p = base();
-        Calibration::record_and_fit(&p, &mut rig, &p.default_desired(DESIRED_W), &plan)
+        record_and_fit(&p, &mut rig, &p.default_desired(DESIRED_W), &plan)
             .expect("calibration succeeds on the default cell")
     })
 }
@@ -95,10 +99,13 @@ fn one_computed_move_lands_near_the_target() {
         let (_cell, mut rig) = cell_with_cup(22, at);
         rig.move_to(start(at, 180.0, 15.0, -10.0))
             .expect("reachable");
-        let p = c.positioner(&base(), strategy).with_config(ServoConfig {
-            max_iterations: 1,
-            ..ServoConfig::default()
-        });
+        let p = base()
+            .with_strategy(strategy)
+            .with_calibration(&c.calibration)
+            .with_config(ServoConfig {
+                max_iterations: 1,
+                ..ServoConfig::default()
+            });
         let run = p
             .run(&mut rig, &p.default_desired(DESIRED_W))
             .expect("runs");
@@ -122,7 +129,9 @@ fn the_neural_hybrid_falls_back_to_the_linear_calibration_out_of_domain() {
     // 45 mm to the side: far outside the network's 25 mm wide training box.
     let far = start(at, 170.0, 45.0, 30.0);
     rig.move_to(far).expect("reachable");
-    let p = c.positioner(&base(), Strategy::NeuralHybrid);
+    let p = base()
+        .with_strategy(Strategy::NeuralHybrid)
+        .with_calibration(&c.calibration);
     let (_, _, state) = p.measure(&mut rig).expect("devices work");
     let state = state.expect("target in view");
     assert!(matches!(
@@ -151,8 +160,9 @@ fn hybrids_need_fewer_iterations_than_visual_servoing() {
         for (i, &(at, gap, dx, dy)) in starts.iter().enumerate() {
             let (_cell, mut rig) = cell_with_cup(30 + i as u64, at);
             rig.move_to(start(at, gap, dx, dy)).expect("reachable");
-            let p = c
-                .positioner(&base(), strategy)
+            let p = base()
+                .with_strategy(strategy)
+                .with_calibration(&c.calibration)
                 .with_gains(GainSchedule::thesis());
             let run = p
                 .run(&mut rig, &p.default_desired(DESIRED_W))

@@ -4,13 +4,14 @@
 
 use std::sync::OnceLock;
 
-use vgr::cell::scenarios::{Scenario, approach_move, sim_devices, thesis_scenarios};
+use vgr::cell::positioning::{Positioner, VisionEstimator};
 use vgr::cell::{
-    Calibrations, CellConfig, Decision, Device, Event, GripResult, Outcome, PartRecord,
-    SortingCell, Stage, calibrate, measure_grasp_correction, quick_calibration_plan,
+    Calibration, CellConfig, CycleOutcome, Device, Devices, Event, Grade, GripResult, PartRecord,
+    SequenceFrames, SortingCell, Stage, calibrate, measure_grasp_correction,
+    quick_calibration_plan,
 };
 use vgr::hal::ErrorKind;
-use vgr::positioning::{Positioner, Rig, VisionEstimator};
+use vgr::scenarios::{Scenario, approach_move, sim_devices, thesis_scenarios};
 use vgr::sim::{
     Faults, LibraryPart, Nudge, PartLocation, PartPose, SimArm, SimCamera, SimCell, SimConfig,
     SimGripper,
@@ -21,8 +22,8 @@ const SEED: u64 = 11;
 /// One calibration for every test: fitted once on its own simulated cell
 /// (same configuration as the test cells) with a small plan, to keep the
 /// debug-mode run short.
-fn calibrations() -> Calibrations {
-    static CALIBRATIONS: OnceLock<Calibrations> = OnceLock::new();
+fn calibrations() -> Calibration {
+    static CALIBRATIONS: OnceLock<Calibration> = OnceLock::new();
     CALIBRATIONS
         .get_or_init(|| {
             let sim = SimCell::new(SimConfig::default(), SEED).expect("default sim");
@@ -33,10 +34,10 @@ fn calibrations() -> Calibrations {
             plan.two_box.upper.count = 150;
             plan.two_box.lower.count = 75;
             plan.neural.train.max_epochs = 4000;
-            let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
+            let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
             calibrate(&mut rig, &CellConfig::default(), &plan)
                 .expect("calibration converges")
-                .0
+                .calibration
         })
         .clone()
 }
@@ -84,21 +85,22 @@ fn the_thesis_scenarios_are_sorted_as_the_thesis_sorted_them() {
     let mut cell = cell_on(&sim);
     for scenario in thesis_scenarios() {
         let id = scenario.present(&sim).expect("scenario fits the table");
-        let record = cell.sort_one();
+        let mut frames = SequenceFrames::new();
+        let record = cell.sort_one_observed(&mut frames);
         let expected = scenario.expected();
         assert_eq!(
-            record.outcome,
-            Outcome::Sorted { decision: expected },
+            record.outcome.grade(),
+            Some(expected),
             "{}: {} (compactness {:?})",
             scenario.name,
             record.outcome,
             record.compactness
         );
-        assert_eq!(record.decision, Some(expected), "{}", scenario.name);
-        // Ground truth: the part really is in the bin the decision names.
+        assert_eq!(record.grade, Some(expected), "{}", scenario.name);
+        // Ground truth: the part really is in the bin the grade names.
         let bin = match expected {
-            Decision::Accept => "accept",
-            Decision::Reject => "reject",
+            Grade::Accept => "accept",
+            Grade::Reject => "reject",
         };
         let state = sim.part(id).expect("placed");
         assert_eq!(
@@ -124,9 +126,9 @@ fn the_thesis_scenarios_are_sorted_as_the_thesis_sorted_them() {
         let trace = record.positioning.as_ref().expect("positioning recorded");
         assert!(matches!(
             trace.outcome,
-            Some(vgr::servo::Outcome::Converged { .. })
+            Some(vgr::servo::PositioningOutcome::Converged { .. })
         ));
-        let obs = record.observation.expect("observed at the grasp height");
+        let obs = record.measurement.expect("measured at the grasp height");
         assert!((obs.w_px - 155.0).abs() <= 5.0, "w = {}", obs.w_px);
         // The measured top face is the part's real height, within the side
         // camera's few millimetres.
@@ -139,7 +141,8 @@ fn the_thesis_scenarios_are_sorted_as_the_thesis_sorted_them() {
         );
         assert!(record.time_s.is_some_and(|t| t > 0.0));
         assert!(record.plan.as_ref().is_some_and(|p| !p.samples.is_empty()));
-        assert!(record.frames.servo.len() >= 2 && record.frames.grasp.is_some());
+        // The observer was handed the frames: the found one, positioning, the plan.
+        assert!(frames.servo.len() >= 2 && frames.grasp.is_some() && frames.side.is_some());
         assert_safe(&sim, &record);
     }
 }
@@ -156,12 +159,7 @@ fn a_dropped_frame_is_retried_and_recorded() {
         ..Default::default()
     };
     let (sim, record) = run(&scenario);
-    assert_eq!(
-        record.outcome,
-        Outcome::Sorted {
-            decision: Decision::Accept
-        }
-    );
+    assert_eq!(record.outcome.grade(), Some(Grade::Accept));
     let drops: Vec<Stage> = record
         .events
         .iter()
@@ -185,15 +183,17 @@ fn a_camera_that_keeps_timing_out_is_a_typed_fault() {
     assert!(
         matches!(
             record.outcome,
-            Outcome::HardwareFault {
-                device: Device::EyeCamera,
-                kind: ErrorKind::Timeout,
+            CycleOutcome::HardwareFault {
                 stage: Stage::Search,
                 ..
             }
         ),
         "{:?}",
         record.outcome
+    );
+    assert_eq!(
+        record.outcome.hardware(),
+        Some((Device::EyeCamera, ErrorKind::Timeout))
     );
     assert_eq!(record.events.len(), 2, "the two retried drops are recorded");
     assert_safe(&sim, &record);
@@ -204,17 +204,21 @@ fn a_part_that_vanishes_during_positioning_is_lost() {
     let mut scenario = thesis_scenarios().remove(0);
     scenario.faults.vanish_at_eye_capture = Some(2);
     let (sim, record) = run(&scenario);
-    assert_eq!(
-        record.outcome,
-        Outcome::PartLost {
-            stage: Stage::Positioning
-        }
+    assert!(
+        matches!(
+            record.outcome,
+            CycleOutcome::PartLost {
+                stage: Stage::Positioning
+            }
+        ),
+        "{:?}",
+        record.outcome
     );
     assert!(
         record.positioning.is_some(),
         "the positioning trace is kept"
     );
-    assert!(record.attempts.is_empty() && record.decision.is_none());
+    assert!(record.attempts.is_empty() && record.grade.is_none());
     assert_safe(&sim, &record);
 }
 
@@ -227,15 +231,17 @@ fn an_arm_fault_during_positioning_ends_the_cycle_safely() {
     assert!(
         matches!(
             record.outcome,
-            Outcome::HardwareFault {
-                device: Device::Arm,
-                kind: ErrorKind::Fault,
+            CycleOutcome::HardwareFault {
                 stage: Stage::Positioning,
                 ..
             }
         ),
         "{:?}",
         record.outcome
+    );
+    assert_eq!(
+        record.outcome.hardware(),
+        Some((Device::Arm, ErrorKind::Fault))
     );
     assert_safe(&sim, &record);
 }
@@ -253,15 +259,17 @@ fn an_arm_fault_while_placing_opens_the_gripper_and_goes_home() {
     assert!(
         matches!(
             record.outcome,
-            Outcome::HardwareFault {
-                device: Device::Arm,
-                kind: ErrorKind::Fault,
+            CycleOutcome::HardwareFault {
                 stage: Stage::Placing,
                 ..
             }
         ),
         "{:?}",
         record.outcome
+    );
+    assert_eq!(
+        record.outcome.hardware(),
+        Some((Device::Arm, ErrorKind::Fault))
     );
     assert!(
         record.successful_attempt().is_some(),
@@ -288,10 +296,8 @@ fn a_failed_first_grasp_is_retried_with_a_fresh_look() {
     });
     let (sim, record) = run(&nudged);
     assert_eq!(
-        record.outcome,
-        Outcome::Sorted {
-            decision: Decision::Accept
-        },
+        record.outcome.grade(),
+        Some(Grade::Accept),
         "{:?}",
         record.events
     );
@@ -301,7 +307,12 @@ fn a_failed_first_grasp_is_retried_with_a_fresh_look() {
         record.attempts[1].result,
         GripResult::Holding { .. }
     ));
-    assert!(record.events.contains(&Event::GraspEmpty { attempt: 1 }));
+    assert!(
+        record
+            .events
+            .iter()
+            .any(|e| matches!(e, Event::GraspEmpty { attempt: 1 }))
+    );
     // Both plans are kept: the first, superseded by the fresh look, too.
     assert_eq!(record.earlier_plans.len(), 1);
     assert!(record.plan.is_some());
@@ -323,11 +334,13 @@ fn an_empty_table_is_searched_then_reported_as_no_part() {
     let mut cell = cell_on(&sim);
     let record = cell.sort_one();
     let rings = CellConfig::default().search.rings as usize;
-    assert_eq!(
-        record.outcome,
-        Outcome::NoPart {
-            poses_searched: 4 * rings * (rings + 1)
-        }
+    assert!(
+        matches!(
+            record.outcome,
+            CycleOutcome::NoPart { poses_searched } if poses_searched == 4 * rings * (rings + 1)
+        ),
+        "{:?}",
+        record.outcome
     );
     assert_safe(&sim, &record);
 }
@@ -340,12 +353,7 @@ fn a_part_out_of_view_is_found_by_the_search_pattern() {
         PartPose::new(-125.0, 10.0, 0.0),
     );
     let (sim, record) = run(&scenario);
-    assert_eq!(
-        record.outcome,
-        Outcome::Sorted {
-            decision: Decision::Accept
-        }
-    );
+    assert_eq!(record.outcome.grade(), Some(Grade::Accept));
     assert!(record.search_poses > 0);
     assert!(
         record
@@ -365,7 +373,7 @@ fn correction_on(config: SimConfig, spot: [f64; 2]) -> [f64; 2] {
     )
     .expect("cup fits");
     let cell = CellConfig::default();
-    let mut rig = Rig::new(sim.eye_camera(), sim.side_camera(), sim.arm());
+    let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
     let positioner = Positioner::new(
         vgr::servo::Strategy::VisualServo,
         vgr::kinematics::ServoGeometry::default(),

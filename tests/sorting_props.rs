@@ -4,13 +4,13 @@
 use image::{GrayImage, Luma};
 use nalgebra::Point3;
 use proptest::prelude::*;
-use vgr::cell::scenarios::{Scenario, sim_devices};
+use vgr::cell::draw::{SequenceInput, compose_sequence, pick_frames};
 use vgr::cell::{
-    Calibrations, CellConfig, ClassifierConfig, Decision, Envelope, SearchConfig, SequenceInput,
-    SortingCell, classify, compactness_of_mask, compose_sequence, grasp_pose, look,
-    part_top_height, pick_frames, px_per_mm_at_plane, search_poses,
+    Calibration, CellConfig, ClassifierConfig, Grade, SearchConfig, SortingCell, classify,
+    compactness_of_mask, grasp_pose, look, part_top_height, px_per_mm_at_plane, search_poses,
 };
 use vgr::kinematics::{PinholeCamera, SideCamera, WorldPose};
+use vgr::scenarios::{Scenario, sim_devices};
 use vgr::servo::Strategy as ServoStrategy;
 use vgr::sim::{PartPose, SimCell, SimConfig};
 
@@ -31,11 +31,11 @@ proptest! {
     fn classify_is_total_and_monotone(a in any_f64(), b in any_f64(), t in 0.5..3.0f64) {
         let c = ClassifierConfig { max_compactness: t };
         let (da, db) = (classify(a, &c), classify(b, &c));
-        if a.is_finite() && b.is_finite() && a <= b && db == Decision::Accept {
-            prop_assert_eq!(da, Decision::Accept);
+        if a.is_finite() && b.is_finite() && a <= b && db == Grade::Accept {
+            prop_assert_eq!(da, Grade::Accept);
         }
         if !a.is_finite() {
-            prop_assert_eq!(da, Decision::Reject);
+            prop_assert_eq!(da, Grade::Reject);
         }
     }
 
@@ -94,7 +94,7 @@ proptest! {
     fn search_poses_stay_inside_and_are_bounded(
         hx in -200.0..200.0f64, hy in -220.0..220.0f64, step in any_f64(), rings in 0u32..5,
     ) {
-        let envelope = Envelope::default();
+        let envelope = CellConfig::default_envelope();
         let home = WorldPose::new(hx, hy, 200.0, 0.0);
         let poses = search_poses(&home, &SearchConfig { step_mm: step, rings }, &envelope);
         let r = rings as usize;
@@ -149,7 +149,7 @@ proptest! {
                 samples: &pairs,
                 chosen: pairs.first().copied(),
                 jaw_opening_px: Some(30.0),
-                decision: Some(Decision::Reject),
+                grade: Some(Grade::Reject),
                 outcome: "X".into(),
                 ..SequenceInput::default()
             },
@@ -170,11 +170,11 @@ proptest! {
         seed in 0u64..1000,
     ) {
         let sim = SimCell::new(SimConfig::default(), seed).expect("default sim");
-        let scenario = Scenario::new("prop", vgr::cell::scenarios::SORTING_PARTS[part], PartPose::new(x, y, theta));
+        let scenario = Scenario::new("prop", vgr::scenarios::SORTING_PARTS[part], PartPose::new(x, y, theta));
         prop_assume!(scenario.present(&sim).is_ok());
         let mut config = CellConfig::default();
         config.positioning.strategy = ServoStrategy::VisualServo;
-        let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), Calibrations::default())
+        let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), Calibration::default())
             .expect("valid config");
         let record = cell.sort_one();
         prop_assert!(record.safe.is_safe(), "{:?}: {:?}", record.outcome, record.safe);

@@ -6,7 +6,8 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+/// The font vgr-cell draws its captions with.
+static FONT: &[u8] = vgr::cell::draw::FONT_TTF;
 
 /// One line of a chart.
 pub struct Series {

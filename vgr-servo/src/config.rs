@@ -35,6 +35,11 @@ impl Envelope {
         (0..4).all(|i| p[i] >= lo[i] && p[i] <= hi[i])
     }
 
+    /// True when every pose of `inner` lies inside this envelope.
+    pub fn contains_envelope(&self, inner: &Envelope) -> bool {
+        self.contains(&inner.min) && self.contains(&inner.max)
+    }
+
     /// Checks that every bound is finite and `min ≤ max`.
     pub fn validate(&self) -> Result<(), ServoError> {
         if !self.min.is_finite() || !self.max.is_finite() {

@@ -8,7 +8,7 @@
 //!   15-pixel square; [`gains`] explains how the gains are scaled.
 //! * [`ServoConfig`]: tolerances, iteration limit, step limit, [`Envelope`].
 //! * [`HybridPositioner`]: [`Strategy`], phases LookAndMove → Coarse → Fine →
-//!   Converged, typed [`Outcome`]s, every iteration in a [`RunTrace`].
+//!   Converged, typed [`PositioningOutcome`]s, every iteration in a [`RunTrace`].
 //! * [`FeatureJacobian`]: the geometry boundary (the inverse interaction
 //!   matrix); implemented for vgr-kinematics' `ServoGeometry` (the derived
 //!   4-DOF matrix) and for a [`ConstantJacobian`].
@@ -28,8 +28,8 @@ pub use gains::{GainSchedule, Gains, THESIS_GAIN_SCALE};
 pub use jacobian::{ConstantJacobian, FeatureJacobian};
 pub use pd::{FeatureError, PdServo, Phase, ServoCommand};
 pub use positioner::{
-    Decision, HybridPositioner, IterationRecord, KinematicsSource, Observation, Outcome, RunTrace,
-    SideDepthScaling, Strategy,
+    HybridPositioner, IterationRecord, KinematicsSource, Measurement, NextStep, PositioningOutcome,
+    RunTrace, SideDepthScaling, Strategy,
 };
 
 // The README's examples run as doctests, so the README stays true.

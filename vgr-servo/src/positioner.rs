@@ -52,7 +52,7 @@ impl std::fmt::Display for Strategy {
 /// One measurement handed to the positioner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Observation {
+pub struct Measurement {
     /// The tool pose the arm reports.
     pub pose: WorldPose,
     /// The measured image state, `None` when the target was not found.
@@ -64,7 +64,7 @@ pub struct Observation {
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Outcome {
+pub enum PositioningOutcome {
     /// Within tolerance on every controlled axis.
     Converged {
         /// Moves commanded (the computed move included).
@@ -100,52 +100,52 @@ pub enum Outcome {
     },
 }
 
-impl Outcome {
-    /// True for [`Outcome::Converged`].
+impl PositioningOutcome {
+    /// True for [`PositioningOutcome::Converged`].
     pub fn is_converged(&self) -> bool {
-        matches!(self, Outcome::Converged { .. })
+        matches!(self, PositioningOutcome::Converged { .. })
     }
 
     /// Moves commanded during the run.
     pub fn iterations(&self) -> usize {
         match *self {
-            Outcome::Converged { iterations, .. }
-            | Outcome::NotConverged { iterations, .. }
-            | Outcome::TargetLost { iterations }
-            | Outcome::Diverging { iterations, .. }
-            | Outcome::Unsafe { iterations, .. } => iterations,
+            PositioningOutcome::Converged { iterations, .. }
+            | PositioningOutcome::NotConverged { iterations, .. }
+            | PositioningOutcome::TargetLost { iterations }
+            | PositioningOutcome::Diverging { iterations, .. }
+            | PositioningOutcome::Unsafe { iterations, .. } => iterations,
         }
     }
 
     /// The last measured error, when there was one.
     pub fn error(&self) -> Option<FeatureError> {
         match *self {
-            Outcome::Converged { error, .. }
-            | Outcome::NotConverged { error, .. }
-            | Outcome::Diverging { error, .. } => Some(error),
-            Outcome::TargetLost { .. } | Outcome::Unsafe { .. } => None,
+            PositioningOutcome::Converged { error, .. }
+            | PositioningOutcome::NotConverged { error, .. }
+            | PositioningOutcome::Diverging { error, .. } => Some(error),
+            PositioningOutcome::TargetLost { .. } | PositioningOutcome::Unsafe { .. } => None,
         }
     }
 
     /// A short name: `converged`, `not converged`, `target lost`, `diverging`, `unsafe`.
     pub fn name(&self) -> &'static str {
         match self {
-            Outcome::Converged { .. } => "converged",
-            Outcome::NotConverged { .. } => "not converged",
-            Outcome::TargetLost { .. } => "target lost",
-            Outcome::Diverging { .. } => "diverging",
-            Outcome::Unsafe { .. } => "unsafe",
+            PositioningOutcome::Converged { .. } => "converged",
+            PositioningOutcome::NotConverged { .. } => "not converged",
+            PositioningOutcome::TargetLost { .. } => "target lost",
+            PositioningOutcome::Diverging { .. } => "diverging",
+            PositioningOutcome::Unsafe { .. } => "unsafe",
         }
     }
 }
 
-impl std::fmt::Display for Outcome {
+impl std::fmt::Display for PositioningOutcome {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{} after {} moves", self.name(), self.iterations())?;
         if let Some(e) = self.error() {
             write!(f, " (RMS error {:.2} px)", e.rms_px())?;
         }
-        if let Outcome::Unsafe { rejected, .. } = self {
+        if let PositioningOutcome::Unsafe { rejected, .. } = self {
             write!(
                 f,
                 " (refused pose x {:.1}, y {:.1}, z {:.1}, θ {:.3})",
@@ -158,7 +158,7 @@ impl std::fmt::Display for Outcome {
 
 /// What the caller should do next.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Decision {
+pub enum NextStep {
     /// Move the tool to `target`, then observe again.
     Move {
         /// Commanded tool pose.
@@ -167,7 +167,7 @@ pub enum Decision {
         phase: Phase,
     },
     /// The run is over.
-    Finished(Outcome),
+    Finished(PositioningOutcome),
 }
 
 /// Which model made the computed move.
@@ -221,7 +221,7 @@ pub struct RunTrace {
     /// Every iteration, in order.
     pub records: Vec<IterationRecord>,
     /// How the run ended (`None` while it is still going).
-    pub outcome: Option<Outcome>,
+    pub outcome: Option<PositioningOutcome>,
 }
 
 impl RunTrace {
@@ -295,7 +295,7 @@ impl SideDepthScaling {
 /// use nalgebra::{Matrix4, Vector4};
 /// use vgr_kinematics::{ImageState, WorldPose};
 /// use vgr_servo::{
-///     ConstantJacobian, Decision, GainSchedule, HybridPositioner, Observation, PdServo,
+///     ConstantJacobian, NextStep, GainSchedule, HybridPositioner, Measurement, PdServo,
 ///     ServoConfig, Strategy,
 /// };
 ///
@@ -311,9 +311,9 @@ impl SideDepthScaling {
 /// let mut pose = WorldPose::new(-30.0, 20.0, 220.0, 0.0);
 /// loop {
 ///     let s = ImageState::new(320.0 - 2.0 * pose.x, 240.0 + 2.0 * pose.y, 155.0 - 1.5 * (pose.z - 200.0), 0.0);
-///     match positioner.step(Observation { pose, state: Some(s), time_s: 0.0 })? {
-///         Decision::Move { target, .. } => pose = target,
-///         Decision::Finished(outcome) => {
+///     match positioner.step(Measurement { pose, state: Some(s), time_s: 0.0 })? {
+///         NextStep::Move { target, .. } => pose = target,
+///         NextStep::Finished(outcome) => {
 ///             assert!(outcome.is_converged());
 ///             break;
 ///         }
@@ -434,7 +434,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
     }
 
     /// The outcome, once the run has finished.
-    pub fn outcome(&self) -> Option<Outcome> {
+    pub fn outcome(&self) -> Option<PositioningOutcome> {
         self.trace.outcome
     }
 
@@ -444,11 +444,11 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
     /// a non-finite pose, time or image state (`NotFinite`); a hybrid without
     /// a model (`MissingKinematics`); a model or Jacobian failure that no
     /// fallback covers (`Kinematics`); a call after the run ended (`Finished`).
-    pub fn step(&mut self, observation: Observation) -> Result<Decision, ServoError> {
+    pub fn step(&mut self, observation: Measurement) -> Result<NextStep, ServoError> {
         if self.trace.outcome.is_some() {
             return Err(ServoError::Finished);
         }
-        let Observation {
+        let Measurement {
             pose,
             state,
             time_s,
@@ -464,7 +464,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
         }
         let index = self.trace.records.len();
         let Some(state) = state else {
-            let outcome = Outcome::TargetLost {
+            let outcome = PositioningOutcome::TargetLost {
                 iterations: self.moves,
             };
             return Ok(self.finish(index, pose, None, None, time_s, Phase::Coarse, outcome));
@@ -475,7 +475,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
         let rms = error.rms_px();
 
         if self.servo.within_tolerance(&error) {
-            let outcome = Outcome::Converged {
+            let outcome = PositioningOutcome::Converged {
                 iterations: self.moves,
                 error,
             };
@@ -490,7 +490,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
             ));
         }
         if self.moves >= self.servo.config().max_iterations {
-            let outcome = Outcome::NotConverged {
+            let outcome = PositioningOutcome::NotConverged {
                 iterations: self.moves,
                 error,
             };
@@ -527,7 +527,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
             }
             self.last_servo_rms = Some(rms);
             if self.rising >= self.servo.config().diverging_after {
-                let outcome = Outcome::Diverging {
+                let outcome = PositioningOutcome::Diverging {
                     iterations: self.moves,
                     error,
                 };
@@ -545,7 +545,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
 
         let target = pose + offset;
         if !self.servo.config().envelope.contains(&target) {
-            let outcome = Outcome::Unsafe {
+            let outcome = PositioningOutcome::Unsafe {
                 iterations: self.moves,
                 rejected: target,
             };
@@ -575,7 +575,7 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
             time_s,
         });
         self.moves += 1;
-        Ok(Decision::Move { target, phase })
+        Ok(NextStep::Move { target, phase })
     }
 
     fn current_phase(&self, error: &FeatureError) -> Phase {
@@ -645,8 +645,8 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
         error: Option<FeatureError>,
         time_s: f64,
         phase: Phase,
-        outcome: Outcome,
-    ) -> Decision {
+        outcome: PositioningOutcome,
+    ) -> NextStep {
         self.trace.records.push(IterationRecord {
             index,
             phase,
@@ -658,6 +658,6 @@ impl<'k, J: FeatureJacobian> HybridPositioner<'k, J> {
             time_s,
         });
         self.trace.outcome = Some(outcome);
-        Decision::Finished(outcome)
+        NextStep::Finished(outcome)
     }
 }

@@ -6,7 +6,7 @@ use vgr_kinematics::{
     CameraMount, PinholeCamera, ServoGeometry, SideCamera, WorldPose, point_image_state,
 };
 use vgr_servo::{
-    Decision, GainSchedule, HybridPositioner, Observation, PdServo, ServoConfig, Strategy,
+    GainSchedule, HybridPositioner, Measurement, NextStep, PdServo, ServoConfig, Strategy,
 };
 
 #[test]
@@ -40,14 +40,14 @@ fn visual_servo_converges_with_a_miscalibrated_camera() {
             let mut pose = start;
             let outcome = loop {
                 let s = point_image_state(&camera, &side, &target, 0.0, &pose).expect("visible");
-                let observation = Observation {
+                let observation = Measurement {
                     pose,
                     state: Some(s),
                     time_s: 0.0,
                 };
                 match p.step(observation).expect("valid") {
-                    Decision::Move { target, .. } => pose = target,
-                    Decision::Finished(outcome) => break outcome,
+                    NextStep::Move { target, .. } => pose = target,
+                    NextStep::Finished(outcome) => break outcome,
                 }
             };
             assert!(outcome.is_converged(), "{name} from {start:?}: {outcome}");

@@ -5,9 +5,9 @@ use nalgebra::{Matrix4, Vector4};
 use proptest::prelude::*;
 use vgr_kinematics::{ComputedKinematics, ImageState, KinematicsError, WorldOffset, WorldPose};
 use vgr_servo::{
-    ConstantJacobian, Decision, Envelope, GainSchedule, Gains, HybridPositioner, KinematicsSource,
-    Observation, Outcome, PdServo, Phase, ServoConfig, ServoError, SideDepthScaling, Strategy,
-    THESIS_GAIN_SCALE,
+    ConstantJacobian, Envelope, GainSchedule, Gains, HybridPositioner, KinematicsSource,
+    Measurement, NextStep, PdServo, Phase, PositioningOutcome, ServoConfig, ServoError,
+    SideDepthScaling, Strategy, THESIS_GAIN_SCALE,
 };
 
 const DESIRED: ImageState = ImageState::new(319.5, 239.5, 155.0, 0.0);
@@ -53,17 +53,17 @@ fn run(
     positioner: &mut HybridPositioner<'_, ConstantJacobian>,
     plant: &Plant,
     start: WorldPose,
-) -> (Outcome, WorldPose) {
+) -> (PositioningOutcome, WorldPose) {
     let mut pose = start;
     for _ in 0..100 {
-        let observation = Observation {
+        let observation = Measurement {
             pose,
             state: Some(plant.observe(&pose)),
             time_s: 0.0,
         };
         match positioner.step(observation).expect("valid step") {
-            Decision::Move { target, .. } => pose = target,
-            Decision::Finished(outcome) => return (outcome, pose),
+            NextStep::Move { target, .. } => pose = target,
+            NextStep::Finished(outcome) => return (outcome, pose),
         }
     }
     panic!("positioner never finished");
@@ -206,7 +206,7 @@ fn nan_measurements_are_rejected() {
         servo(GainSchedule::thesis(), ServoConfig::default()),
         DESIRED,
     );
-    let result = p.step(Observation {
+    let result = p.step(Measurement {
         pose: GOAL,
         state: Some(bad),
         time_s: 0.0,
@@ -305,7 +305,7 @@ fn side_depth_scaling_stretches_the_computed_height_change() {
     let s = servo(GainSchedule::thesis(), ServoConfig::default());
     let mut p = HybridPositioner::look_and_move(s, DESIRED, Fixed).with_side_depth_scaling(scaling);
     let decision = p
-        .step(Observation {
+        .step(Measurement {
             pose,
             state: Some(ImageState::new(
                 DESIRED.u + 50.0,
@@ -316,7 +316,7 @@ fn side_depth_scaling_stretches_the_computed_height_change() {
             time_s: 0.0,
         })
         .expect("valid");
-    let Decision::Move { target, .. } = decision else {
+    let NextStep::Move { target, .. } = decision else {
         panic!("expected a move, got {decision:?}");
     };
     assert!((target.x - 20.0).abs() < 1e-12);
@@ -347,7 +347,7 @@ fn neural_hybrid_falls_back_to_the_linear_model_out_of_domain() {
     // Without a fallback the refusal surfaces.
     let s = servo(GainSchedule::thesis(), ServoConfig::default());
     let mut p = HybridPositioner::new(Strategy::NeuralHybrid, s, DESIRED).with_kinematics(Refuses);
-    let result = p.step(Observation {
+    let result = p.step(Measurement {
         pose: start,
         state: Some(plant.observe(&start)),
         time_s: 0.0,
@@ -363,7 +363,7 @@ fn a_hybrid_without_a_model_is_an_error() {
     let s = servo(GainSchedule::thesis(), ServoConfig::default());
     let mut p = HybridPositioner::new(Strategy::LookAndMoveHybrid, s, DESIRED);
     let pose = WorldPose::new(GOAL.x + 20.0, GOAL.y, GOAL.z, 0.0);
-    let result = p.step(Observation {
+    let result = p.step(Measurement {
         pose,
         state: Some(Plant::new(1.0).observe(&pose)),
         time_s: 0.0,
@@ -376,7 +376,7 @@ fn a_lost_target_ends_the_run() {
     let s = servo(GainSchedule::thesis(), ServoConfig::default());
     let mut p = HybridPositioner::visual_servo(s, DESIRED);
     let decision = p
-        .step(Observation {
+        .step(Measurement {
             pose: GOAL,
             state: None,
             time_s: 0.5,
@@ -384,10 +384,10 @@ fn a_lost_target_ends_the_run() {
         .expect("valid");
     assert_eq!(
         decision,
-        Decision::Finished(Outcome::TargetLost { iterations: 0 })
+        NextStep::Finished(PositioningOutcome::TargetLost { iterations: 0 })
     );
     assert!(matches!(
-        p.step(Observation {
+        p.step(Measurement {
             pose: GOAL,
             state: None,
             time_s: 0.5
@@ -414,22 +414,22 @@ fn a_command_outside_the_envelope_is_not_issued() {
     let mut moves = Vec::new();
     let outcome = loop {
         let decision = p
-            .step(Observation {
+            .step(Measurement {
                 pose,
                 state: Some(plant.observe(&pose)),
                 time_s: 0.0,
             })
             .expect("valid");
         match decision {
-            Decision::Move { target, .. } => {
+            NextStep::Move { target, .. } => {
                 assert!(config.envelope.contains(&target));
                 moves.push(target);
                 pose = target;
             }
-            Decision::Finished(outcome) => break outcome,
+            NextStep::Finished(outcome) => break outcome,
         }
     };
-    let Outcome::Unsafe { rejected, .. } = outcome else {
+    let PositioningOutcome::Unsafe { rejected, .. } = outcome else {
         panic!("expected Unsafe, got {outcome}");
     };
     assert!(rejected.z < 190.0);
@@ -444,7 +444,10 @@ fn a_wrong_sign_model_is_caught_diverging() {
     let mut p = HybridPositioner::visual_servo(s, DESIRED);
     let start = WorldPose::new(GOAL.x + 5.0, GOAL.y + 5.0, GOAL.z, 0.0);
     let (outcome, _) = run(&mut p, &plant, start);
-    assert!(matches!(outcome, Outcome::Diverging { .. }), "{outcome}");
+    assert!(
+        matches!(outcome, PositioningOutcome::Diverging { .. }),
+        "{outcome}"
+    );
     assert_eq!(outcome.iterations(), 3);
 }
 
@@ -463,7 +466,7 @@ fn the_iteration_limit_ends_the_run_not_converged() {
     let mut p = HybridPositioner::visual_servo(servo(slow, config), DESIRED);
     let start = WorldPose::new(GOAL.x + 30.0, GOAL.y, GOAL.z, 0.0);
     let (outcome, _) = run(&mut p, &plant, start);
-    let Outcome::NotConverged { iterations, error } = outcome else {
+    let PositioningOutcome::NotConverged { iterations, error } = outcome else {
         panic!("expected NotConverged, got {outcome}");
     };
     assert_eq!(iterations, 2);
@@ -544,12 +547,12 @@ proptest! {
             .with_fallback(Exact(Plant::new(1.0)));
         let mut pose = WorldPose::new(x, y, z, 0.0);
         for _ in 0..60 {
-            match p.step(Observation { pose, state: Some(plant.observe(&pose)), time_s: 0.0 }) {
-                Ok(Decision::Move { target, .. }) => {
+            match p.step(Measurement { pose, state: Some(plant.observe(&pose)), time_s: 0.0 }) {
+                Ok(NextStep::Move { target, .. }) => {
                     prop_assert!(Envelope::default().contains(&target));
                     pose = target;
                 }
-                Ok(Decision::Finished(_)) => break,
+                Ok(NextStep::Finished(_)) => break,
                 Err(e) => prop_assert!(false, "unexpected error {e}"),
             }
         }

@@ -4,19 +4,17 @@ use std::sync::Arc;
 
 use image::GrayImage;
 use vgr_hal::{Arm, Camera, ErrorKind, Frame, WorldPose};
-use vgr_kinematics::{ComputedKinematics, ImageState, ServoGeometry};
+use vgr_kinematics::{ImageState, ServoGeometry};
 use vgr_servo::{
-    Decision, GainSchedule, HybridPositioner, Observation, Outcome, PdServo, RunTrace, ServoConfig,
-    SideDepthScaling, Strategy,
+    GainSchedule, HybridPositioner, Measurement, NextStep, PdServo, PositioningOutcome, RunTrace,
+    ServoConfig, SideDepthScaling, Strategy,
 };
 use vgr_vision::VisionError;
 
 use super::estimate::StateEstimator;
-use super::rig::Rig;
+use crate::calibration::{Calibration, SharedKinematics};
+use crate::devices::Devices;
 use crate::error::{Device, Error};
-
-/// A shared computed-kinematics model.
-pub type SharedKinematics = Arc<dyn ComputedKinematics + Send + Sync>;
 
 /// How long one iteration takes, for the time column of the records when
 /// the cameras' frames carry no timestamps (the positioner itself has no
@@ -76,13 +74,13 @@ pub struct FrameView<'a> {
     pub state: Option<ImageState>,
 }
 
-/// The record of one positioning run on a rig.
+/// The record of one positioning run.
 #[derive(Debug)]
 pub struct PositioningRun {
     /// Every iteration and the outcome.
     pub trace: RunTrace,
     /// How the run ended.
-    pub outcome: Outcome,
+    pub outcome: PositioningOutcome,
     /// The arm's pose at the end.
     pub final_pose: WorldPose,
     /// Simulated seconds (see [`CycleTime`]).
@@ -102,12 +100,12 @@ impl PositioningRun {
         self.outcome.iterations()
     }
 
-    /// This run if it converged, otherwise [`Error::Positioning`] with its outcome.
+    /// This run if it converged, otherwise [`Error::NotConverged`] with its outcome.
     pub fn require_converged(self) -> Result<Self, Error> {
         if self.is_converged() {
             Ok(self)
         } else {
-            Err(Error::Positioning(self.outcome))
+            Err(Error::NotConverged(self.outcome))
         }
     }
 }
@@ -118,16 +116,16 @@ impl PositioningRun {
 /// Cloning is cheap: the models and the estimator are shared.
 ///
 /// ```no_run
-/// # fn demo<E: vgr::hal::Camera, S: vgr::hal::Camera, A: vgr::hal::Arm>(
-/// #     rig: &mut vgr::positioning::Rig<E, S, A>,
-/// #     estimator: impl vgr::positioning::StateEstimator + Send + Sync + 'static,
-/// # ) -> Result<(), vgr::Error> {
-/// use vgr::kinematics::ServoGeometry;
-/// use vgr::positioning::Positioner;
-/// use vgr::servo::Strategy;
+/// # fn demo<E: vgr_hal::Camera, S: vgr_hal::Camera, A: vgr_hal::Arm, G>(
+/// #     devices: &mut vgr_cell::Devices<E, S, A, G>,
+/// #     estimator: impl vgr_cell::positioning::StateEstimator + Send + Sync + 'static,
+/// # ) -> Result<(), vgr_cell::Error> {
+/// use vgr_cell::positioning::Positioner;
+/// use vgr_kinematics::ServoGeometry;
+/// use vgr_servo::Strategy;
 ///
 /// let positioner = Positioner::new(Strategy::VisualServo, ServoGeometry::default(), estimator);
-/// let run = positioner.run(rig, &positioner.default_desired(155.0))?;
+/// let run = positioner.run(devices, &positioner.default_desired(155.0))?;
 /// println!("{} in {:.1} s", run.outcome, run.elapsed_s);
 /// # Ok(()) }
 /// ```
@@ -151,7 +149,7 @@ pub struct Positioner {
     /// desired state.
     pub reference: Option<ImageState>,
     /// The side-camera perspective correction of the computed move (set by
-    /// [`Calibration::positioner`](super::Calibration::positioner)).
+    /// [`Positioner::with_calibration`]).
     pub side_depth: Option<SideDepthScaling>,
     linear: Option<SharedKinematics>,
     neural: Option<SharedKinematics>,
@@ -196,18 +194,30 @@ impl Positioner {
 
     /// Sets the linear (look-and-move) calibration; the neural hybrid uses it
     /// as its fallback.
+    #[must_use]
     pub fn with_linear(mut self, model: SharedKinematics) -> Self {
         self.linear = Some(model);
         self
     }
 
     /// Sets the neural calibration.
+    #[must_use]
     pub fn with_neural(mut self, model: SharedKinematics) -> Self {
         self.neural = Some(model);
         self
     }
 
+    /// Takes the models of `calibration` and its side-camera correction.
+    #[must_use]
+    pub fn with_calibration(mut self, calibration: &Calibration) -> Self {
+        self.linear = calibration.linear.clone();
+        self.neural = calibration.neural.clone();
+        self.side_depth = calibration.side_depth;
+        self
+    }
+
     /// Switches strategy, taking that strategy's gain preset.
+    #[must_use]
     pub fn with_strategy(mut self, strategy: Strategy) -> Self {
         self.strategy = strategy;
         self.gains = GainSchedule::for_strategy(strategy);
@@ -215,12 +225,14 @@ impl Positioner {
     }
 
     /// Sets the gains.
+    #[must_use]
     pub fn with_gains(mut self, gains: GainSchedule) -> Self {
         self.gains = gains;
         self
     }
 
     /// Sets the limits.
+    #[must_use]
     pub fn with_config(mut self, config: ServoConfig) -> Self {
         self.config = config;
         self
@@ -239,14 +251,15 @@ impl Positioner {
         ImageState::new(self.geometry.cx, self.geometry.cy, w_px, 0.0)
     }
 
-    /// Measures the image state with the rig's cameras (timeouts retried).
-    /// `Ok(None)` with the vision error when the target was not found.
-    pub fn measure<E: Camera, S: Camera, A: Arm>(
+    /// Measures the image state with the devices' cameras (timeouts
+    /// retried); the inner `Err` is the vision error when the target was not
+    /// measured.
+    pub fn measure<E: Camera, S: Camera, A, G>(
         &self,
-        rig: &mut Rig<E, S, A>,
+        devices: &mut Devices<E, S, A, G>,
     ) -> Result<(Frame, Frame, Result<ImageState, VisionError>), Error> {
-        let eye = capture(&mut rig.eye, Device::EyeCamera, self.capture_retries)?;
-        let side = capture(&mut rig.side, Device::SideCamera, self.capture_retries)?;
+        let eye = capture(&mut devices.eye, Device::EyeCamera, self.capture_retries)?;
+        let side = capture(&mut devices.side, Device::SideCamera, self.capture_retries)?;
         let state = self.estimator.estimate(&eye.image, &side.image);
         Ok((eye, side, state))
     }
@@ -256,19 +269,19 @@ impl Positioner {
     /// Errors: a device error (after retrying timeouts), an invalid gain or
     /// limit, a servo step the positioner refuses. How the run ended
     /// (converged, not converged, target lost, diverging, unsafe) is the
-    /// run's [`Outcome`], not an error.
-    pub fn run<E: Camera, S: Camera, A: Arm>(
+    /// run's [`PositioningOutcome`], not an error.
+    pub fn run<E: Camera, S: Camera, A: Arm, G>(
         &self,
-        rig: &mut Rig<E, S, A>,
+        devices: &mut Devices<E, S, A, G>,
         desired: &ImageState,
     ) -> Result<PositioningRun, Error> {
-        self.run_observed(rig, desired, |_| {})
+        self.run_observed(devices, desired, |_| {})
     }
 
     /// [`Positioner::run`], calling `observer` with each iteration's frames.
-    pub fn run_observed<E: Camera, S: Camera, A: Arm>(
+    pub fn run_observed<E: Camera, S: Camera, A: Arm, G>(
         &self,
-        rig: &mut Rig<E, S, A>,
+        devices: &mut Devices<E, S, A, G>,
         desired: &ImageState,
         mut observer: impl FnMut(FrameView<'_>),
     ) -> Result<PositioningRun, Error> {
@@ -303,10 +316,10 @@ impl Positioner {
         let mut clock_start = None;
         let mut lost_because = None;
         loop {
-            let pose = rig.pose()?;
+            let pose = devices.pose()?;
             let mut attempt = 0;
             let state = loop {
-                let (eye, side, state) = self.measure(rig)?;
+                let (eye, side, state) = self.measure(devices)?;
                 match eye.timestamp {
                     Some(stamp) => {
                         let start = *clock_start.get_or_insert(stamp);
@@ -330,19 +343,19 @@ impl Positioner {
                     Err(_) => attempt += 1,
                 }
             };
-            let observation = Observation {
+            let measurement = Measurement {
                 pose,
                 state,
                 time_s: time,
             };
-            match positioner.step(observation)? {
-                Decision::Move { target, .. } => {
-                    rig.move_to(target)?;
+            match positioner.step(measurement)? {
+                NextStep::Move { target, .. } => {
+                    devices.move_to(target)?;
                     if clock_start.is_none() {
                         time += self.cycle.move_s(&pose, &target);
                     }
                 }
-                Decision::Finished(outcome) => {
+                NextStep::Finished(outcome) => {
                     if state.is_some() {
                         lost_because = None;
                     }

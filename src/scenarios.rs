@@ -5,9 +5,7 @@ use vgr_sim::{
     Faults, LibraryPart, PartClass, PartPose, SimArm, SimCamera, SimCell, SimError, SimGripper,
 };
 
-use super::Devices;
-use super::classify::Decision;
-use super::record::PartRecord;
+use vgr_cell::{Devices, Grade, PartRecord};
 
 /// One part presented to the cell.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,11 +32,11 @@ impl Scenario {
     }
 
     /// The decision the ground truth calls for: accept intact cups only.
-    pub fn expected(&self) -> Decision {
+    pub fn expected(&self) -> Grade {
         if self.part.part().class() == PartClass::IntactCup {
-            Decision::Accept
+            Grade::Accept
         } else {
-            Decision::Reject
+            Grade::Reject
         }
     }
 
@@ -164,8 +162,8 @@ mod tests {
 
     #[test]
     fn thesis_scenarios_expect_the_thesis_decisions() {
-        let d: Vec<Decision> = thesis_scenarios().iter().map(Scenario::expected).collect();
-        use Decision::{Accept, Reject};
+        let d: Vec<Grade> = thesis_scenarios().iter().map(Scenario::expected).collect();
+        use Grade::{Accept, Reject};
         assert_eq!(d, vec![Accept, Reject, Reject, Accept, Reject]);
     }
 }

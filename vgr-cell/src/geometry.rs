@@ -10,7 +10,7 @@
 use nalgebra::Point3;
 use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
 
-use super::error::CellError;
+use crate::error::Error;
 
 /// A pixel position `(u, v)`.
 pub type Pixel = (f64, f64);
@@ -22,12 +22,12 @@ pub fn px_per_mm_at_plane(
     camera: &PinholeCamera,
     tool: &WorldPose,
     plane_z: f64,
-) -> Result<f64, CellError> {
+) -> Result<f64, Error> {
     camera.validate()?;
     let on_axis = camera.backproject_to_plane(tool, camera.cx, camera.cy, plane_z)?;
     let depth = camera.world_to_camera(tool, &on_axis).z;
     if !(depth.is_finite() && depth > 1e-6) {
-        return Err(CellError::Geometry(format!(
+        return Err(Error::Geometry(format!(
             "the plane z = {plane_z} mm is not in front of the eye camera (depth {depth} mm)"
         )));
     }
@@ -45,9 +45,9 @@ pub fn part_top_height(
     eye: &PinholeCamera,
     tool: &WorldPose,
     w_px: f64,
-) -> Result<f64, CellError> {
+) -> Result<f64, Error> {
     if !w_px.is_finite() {
-        return Err(CellError::Geometry(format!("w = {w_px} px is not finite")));
+        return Err(Error::Geometry(format!("w = {w_px} px is not finite")));
     }
     let depth = eye.position_in_world(tool).x - side.position[0];
     let scale = side.px_per_mm_at_depth(depth)?;
@@ -87,14 +87,14 @@ pub fn grasp_pose(
     plane_z: f64,
     jaw_axis: f64,
     grasp_z: f64,
-) -> Result<GraspPose, CellError> {
+) -> Result<GraspPose, Error> {
     camera.validate()?;
     if !(jaw_axis.is_finite() && grasp_z.is_finite()) {
-        return Err(CellError::Geometry(format!(
+        return Err(Error::Geometry(format!(
             "jaw axis {jaw_axis} rad and grasp height {grasp_z} mm must be finite"
         )));
     }
-    let onto_top = |(u, v): Pixel| -> Result<Point3<f64>, CellError> {
+    let onto_top = |(u, v): Pixel| -> Result<Point3<f64>, Error> {
         Ok(camera.backproject_to_plane(tool, u, v, plane_z)?)
     };
     let p1 = onto_top(contacts[0])?;
@@ -103,7 +103,7 @@ pub fn grasp_pose(
     let axis = p2 - p1;
     let width_mm = axis.xy().norm();
     if width_mm < 1e-9 {
-        return Err(CellError::Geometry(
+        return Err(Error::Geometry(
             "the two grasp contacts coincide on the top face".into(),
         ));
     }

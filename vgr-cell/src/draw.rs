@@ -1,16 +1,52 @@
 //! The nine-frame sequence of one part, in the spirit of thesis Figs. 41–45:
 //! six frames of the positioning run (initial, middle, final), the sampled
-//! grasps, the chosen grasp, and the placement.
+//! grasps, the chosen grasp, and the placement. Drawn with imageproc; the
+//! captions in DejaVu Sans, committed with its licence in `assets/` (no
+//! system font library is needed).
 
+use std::sync::OnceLock;
+
+use ab_glyph::{FontRef, PxScale};
 use image::{GrayImage, Rgb, RgbImage};
 use imageproc::drawing::{
     draw_filled_circle_mut, draw_filled_rect_mut, draw_hollow_rect_mut, draw_line_segment_mut,
+    draw_text_mut, text_size,
 };
 use imageproc::rect::Rect;
 
-use super::classify::Decision;
-use super::font;
-use super::geometry::Pixel;
+use crate::classify::Grade;
+use crate::geometry::Pixel;
+
+/// DejaVu Sans (its licence is `assets/DejaVuSans-LICENSE.txt`): the font
+/// of the captions, for other drawings (the examples' plots use it too).
+pub const FONT_TTF: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// The committed font, parsed once (`None` only if the file were corrupt:
+/// the captions are then left out rather than the drawing failing).
+fn font() -> Option<&'static FontRef<'static>> {
+    static FONT: OnceLock<Option<FontRef<'static>>> = OnceLock::new();
+    FONT.get_or_init(|| FontRef::try_from_slice(FONT_TTF).ok())
+        .as_ref()
+}
+
+/// Caption size in pixels for a caption scale (1 small, 2 large).
+fn text_px(scale: u32) -> PxScale {
+    PxScale::from(if scale >= 2 { 17.0 } else { 11.0 })
+}
+
+/// Width of `text` at caption `scale`, px.
+fn text_width(text: &str, scale: u32) -> u32 {
+    font().map_or(0, |f| text_size(text_px(scale), f, text).0)
+}
+
+/// Draws `text` with its top-left corner near `(x, y)`; what falls outside
+/// the image is clipped.
+fn draw_text(image: &mut RgbImage, x: i64, y: i64, scale: u32, color: Rgb<u8>, text: &str) {
+    let clamp = |v: i64| v.clamp(i64::from(i32::MIN / 2), i64::from(i32::MAX / 2)) as i32;
+    if let Some(f) = font() {
+        draw_text_mut(image, color, clamp(x), clamp(y), text_px(scale), f, text);
+    }
+}
 
 /// Height of the caption strip above each panel, px.
 const CAPTION: u32 = 18;
@@ -45,8 +81,8 @@ pub struct SequenceInput<'a> {
     pub chosen: Option<(Pixel, Pixel)>,
     /// The jaw opening in pixels for the chosen grasp, to draw the fingers.
     pub jaw_opening_px: Option<f64>,
-    /// The decision, for the placement panel (`None`: nothing placed).
-    pub decision: Option<Decision>,
+    /// The grade, for the placement panel (`None`: nothing placed).
+    pub grade: Option<Grade>,
     /// One line under the placement panel (the outcome).
     pub outcome: String,
 }
@@ -78,7 +114,7 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
     let width = 3 * pw + 4 * GAP;
     let height = title_h + 3 * (ph + CAPTION) + 4 * GAP;
     let mut out = RgbImage::from_pixel(width, height, BACKDROP);
-    font::draw_text(
+    draw_text(
         &mut out,
         i64::from(GAP),
         6,
@@ -143,12 +179,12 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
     }
 
     panels.push((
-        match input.decision {
-            Some(Decision::Accept) => "9 PLACE: ACCEPT (RIGHT)".into(),
-            Some(Decision::Reject) => "9 PLACE: REJECT (LEFT)".into(),
+        match input.grade {
+            Some(Grade::Accept) => "9 PLACE: ACCEPT (RIGHT)".into(),
+            Some(Grade::Reject) => "9 PLACE: REJECT (LEFT)".into(),
             None => "9 NOT PLACED".into(),
         },
-        placement_panel(pw, ph, input.decision, &input.outcome),
+        placement_panel(pw, ph, input.grade, &input.outcome),
     ));
 
     // One caption size for all panels: the larger one if every caption fits.
@@ -161,7 +197,7 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
         let (col, row) = ((k % 3) as u32, (k / 3) as u32);
         let x = GAP + col * (pw + GAP);
         let y = title_h + GAP + row * (ph + CAPTION + GAP);
-        font::draw_text(
+        draw_text(
             &mut out,
             i64::from(x),
             i64::from(y) + 4,
@@ -176,7 +212,7 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
 
 /// Caption scale: 2 when the text fits `width`, else 1.
 fn fit_scale(text: &str, width: u32) -> u32 {
-    if font::text_width(text, 2) + 4 <= width {
+    if text_width(text, 2) + 4 <= width {
         2
     } else {
         1
@@ -317,7 +353,7 @@ fn draw_jaws(image: &mut RgbImage, a: Pixel, b: Pixel, scale: f64, opening: Opti
 /// A schematic top view of the cell as an operator facing the robot sees it:
 /// the reject bin on the left, the accept bin on the right, the work area in
 /// the middle, and an arrow to the bin the part went to.
-fn placement_panel(w: u32, h: u32, decision: Option<Decision>, outcome: &str) -> RgbImage {
+fn placement_panel(w: u32, h: u32, grade: Option<Grade>, outcome: &str) -> RgbImage {
     let mut img = RgbImage::from_pixel(w, h, Rgb([70, 66, 60]));
     let bin_w = (w / 4).max(4);
     let bin_h = (h / 3).max(4);
@@ -325,18 +361,18 @@ fn placement_panel(w: u32, h: u32, decision: Option<Decision>, outcome: &str) ->
     let left_x = (w / 12) as i32;
     let right_x = (w - w / 12 - bin_w) as i32;
     let bins = [
-        (left_x, Decision::Reject, RED, "REJECT"),
-        (right_x, Decision::Accept, GREEN, "ACCEPT"),
+        (left_x, Grade::Reject, RED, "REJECT"),
+        (right_x, Grade::Accept, GREEN, "ACCEPT"),
     ];
     for (x, which, color, name) in bins {
         let rect = Rect::at(x, top).of_size(bin_w, bin_h);
-        if decision == Some(which) {
+        if grade == Some(which) {
             draw_filled_rect_mut(&mut img, rect, color);
         } else {
             draw_hollow_rect_mut(&mut img, rect, color);
         }
-        let tx = i64::from(x) + (i64::from(bin_w) - i64::from(font::text_width(name, 1))) / 2;
-        font::draw_text(&mut img, tx, i64::from(top) - 12, 1, WHITE, name);
+        let tx = i64::from(x) + (i64::from(bin_w) - i64::from(text_width(name, 1))) / 2;
+        draw_text(&mut img, tx, i64::from(top) - 12, 1, WHITE, name);
     }
     let (cx, cy) = (w as f32 / 2.0, h as f32 / 2.0);
     draw_filled_circle_mut(
@@ -345,10 +381,10 @@ fn placement_panel(w: u32, h: u32, decision: Option<Decision>, outcome: &str) ->
         (w / 40).max(2) as i32,
         WHITE,
     );
-    if let Some(d) = decision {
+    if let Some(d) = grade {
         let tip_x = match d {
-            Decision::Accept => right_x as f32 - 4.0,
-            Decision::Reject => (left_x as u32 + bin_w) as f32 + 4.0,
+            Grade::Accept => right_x as f32 - 4.0,
+            Grade::Reject => (left_x as u32 + bin_w) as f32 + 4.0,
         };
         let dir = (tip_x - cx).signum();
         for off in -1..=1 {
@@ -368,13 +404,13 @@ fn placement_panel(w: u32, h: u32, decision: Option<Decision>, outcome: &str) ->
             );
         }
     }
-    let scale = if font::text_width(outcome, 2) + 8 <= w {
+    let scale = if text_width(outcome, 2) + 8 <= w {
         2
     } else {
         1
     };
-    let tx = (i64::from(w) - i64::from(font::text_width(outcome, scale))) / 2;
-    font::draw_text(
+    let tx = (i64::from(w) - i64::from(text_width(outcome, scale))) / 2;
+    draw_text(
         &mut img,
         tx.max(2),
         i64::from(h) - 10 - 7 * i64::from(scale),
@@ -438,7 +474,7 @@ mod tests {
             samples: &[((10.0, 10.0), (50.0, 40.0))],
             chosen: Some(((10.0, 24.0), (54.0, 24.0))),
             jaw_opening_px: Some(50.0),
-            decision: Some(Decision::Accept),
+            grade: Some(Grade::Accept),
             outcome: "SORTED".into(),
         };
         let out = compose_sequence(&input, 1);

@@ -2,23 +2,29 @@
 //! start → find (search) → position → observe and plan → grasp (retry once)
 //! → place; and, whatever happened, make safe.
 //!
-//! Each step returns `Result<_, Outcome>`: an `Err` is the typed end of the
+//! Each step returns `Result<_, CycleOutcome>`: an `Err` is the typed end of the
 //! cycle, and [`Cycle::make_safe`] runs after every cycle, so a run always
 //! ends with the gripper open and the arm at home inside the envelope (when
 //! the arm still answers).
 
+use std::sync::Arc;
+
 use vgr_hal::{Arm, Camera, Error as _, ErrorKind, Frame, GripOutcome, Gripper};
 use vgr_kinematics::WorldPose;
 
-use super::SortingCell;
-use super::classify::{Decision, classify};
-use super::config::CellConfig;
-use super::geometry::{GraspPose, grasp_pose};
-use super::perception::{self, Look, Planned};
-use super::record::{
-    Device, Event, GraspAttempt, GripResult, Outcome, PartRecord, SafeState, Stage,
+use crate::cell::SortingCell;
+use crate::classify::{Grade, classify};
+use crate::config::CellConfig;
+use crate::error::{Device, Error};
+use crate::geometry::{GraspPose, grasp_pose, nearest_equivalent};
+use crate::observer::{CycleObserver, FrameKind};
+use crate::perception::{self, Look, Planned};
+use crate::position::position;
+use crate::record::{
+    CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartRecord, SafeState, Stage,
+    Station,
 };
-use super::search::search_poses;
+use crate::search::search_poses;
 
 /// Two grasps closer than this (world mm, both contacts' centre) are the same
 /// grasp for the retry.
@@ -29,6 +35,7 @@ const SAME_GRASP_RAD: f64 = 0.2;
 /// One cycle in progress: the cell's devices and the record being written.
 pub(crate) struct Cycle<'c, 'k, E, S, A, G> {
     pub(crate) cell: &'c mut SortingCell<'k, E, S, A, G>,
+    pub(crate) observer: &'c mut dyn CycleObserver,
     pub(crate) record: PartRecord,
     pub(crate) stage: Stage,
 }
@@ -45,11 +52,11 @@ where
     }
 
     /// The whole cycle; `Ok` only when the part is in its bin.
-    pub(crate) fn run(&mut self) -> Result<Decision, Outcome> {
+    pub(crate) fn run(&mut self) -> Result<Grade, CycleOutcome> {
         self.stage = Stage::Start;
         self.open_gripper()?;
         let home = self.config().motion.home;
-        self.move_to(home, "home")?;
+        self.move_to(home, Station::Home)?;
 
         self.stage = Stage::Search;
         self.find()?;
@@ -60,9 +67,9 @@ where
         self.stage = Stage::Planning;
         let observe_pose = self.arm_pose()?;
         let mut planned = self.observe_and_plan(observe_pose, false)?;
-        let decision = classify(planned.compactness, &self.config().classifier);
+        let grade = classify(planned.compactness, &self.config().classifier);
         self.record.compactness = Some(planned.compactness);
-        self.record.decision = Some(decision);
+        self.record.grade = Some(grade);
 
         self.stage = Stage::Grasping;
         let attempts = self.config().retries.grasp_attempts as usize;
@@ -74,7 +81,7 @@ where
                 // plan sees it where it is now; if not, the failed grasp is
                 // skipped and the next best is used.
                 self.stage = Stage::Planning;
-                self.move_to(observe_pose, "observation pose")?;
+                self.move_to(observe_pose, Station::ObservationPose)?;
                 planned = self.observe_and_plan(observe_pose, true)?;
                 self.stage = Stage::Grasping;
             }
@@ -92,21 +99,21 @@ where
             }
             let Some((grasp, pose)) = choice else {
                 if attempt == 1 {
-                    return Err(Outcome::NoGrasp {
-                        reason: perception::no_grasp_reason(&planned.plan),
+                    return Err(CycleOutcome::NoGrasp {
+                        cause: NoGraspCause::of(&planned.plan),
                     });
                 }
                 self.record.events.push(Event::NoOtherGrasp {
-                    reason: perception::no_grasp_reason(&planned.plan),
+                    cause: NoGraspCause::of(&planned.plan),
                 });
                 break;
             };
             tried.push(pose);
             let approach =
                 WorldPose::new(pose.pose.x, pose.pose.y, observe_pose.z, pose.pose.theta);
-            self.move_to(approach, "grasp approach")?;
+            self.move_to(approach, Station::GraspApproach)?;
             self.snapshot(&format!("TURNED #{attempt}"));
-            self.move_to(pose.pose, "grasp pose")?;
+            self.move_to(pose.pose, Station::GraspPose)?;
             let result = self.close_gripper()?;
             self.record.attempts.push(GraspAttempt {
                 contacts: [grasp.p1, grasp.p2],
@@ -121,60 +128,94 @@ where
             }
             self.record.events.push(Event::GraspEmpty { attempt });
             self.open_gripper()?;
-            self.move_to(approach, "lift after an empty grasp")?;
+            self.move_to(approach, Station::LiftAfterEmptyGrasp)?;
         }
         if !holding {
-            return Err(Outcome::GraspFailed {
+            return Err(CycleOutcome::GraspFailed {
                 attempts: self.record.attempts.len(),
             });
         }
 
         self.stage = Stage::Placing;
-        self.place(decision)?;
-        Ok(decision)
+        self.place(grade)?;
+        Ok(grade)
     }
 
     /// Looks at home, then along the search pattern, until a part is in view.
-    fn find(&mut self) -> Result<(), Outcome> {
+    fn find(&mut self) -> Result<(), CycleOutcome> {
         let frame = self.capture_eye()?;
         if self.look(&frame)?.is_some() {
-            self.record.frames.servo.push(frame.image);
+            self.observer.frame(FrameKind::Found, &frame.image);
             return Ok(());
         }
         let c = self.config();
         let poses = search_poses(&c.motion.home, &c.search, &c.envelope);
         for pose in poses {
-            self.move_to(pose, "search pose")?;
+            self.move_to(pose, Station::SearchPose)?;
             self.record.search_poses += 1;
             let frame = self.capture_eye()?;
             if self.look(&frame)?.is_some() {
                 self.record.events.push(Event::FoundBySearch { pose });
-                self.record.frames.servo.push(frame.image);
+                self.observer.frame(FrameKind::Found, &frame.image);
                 return Ok(());
             }
         }
-        Err(Outcome::NoPart {
+        Err(CycleOutcome::NoPart {
             poses_searched: self.record.search_poses,
         })
     }
 
-    fn look(&self, frame: &Frame) -> Result<Option<Look>, Outcome> {
-        perception::look(&frame.image, &self.config().vision).map_err(|e| Outcome::VisionFault {
-            stage: self.stage,
-            message: e.to_string(),
-        })
+    fn look(&self, frame: &Frame) -> Result<Option<Look>, CycleOutcome> {
+        perception::look(&frame.image, &self.config().vision)
+            .map_err(|e| self.vision_fault(e.into()))
     }
 
     /// The positioning run onto the part, recorded.
-    fn position(&mut self) -> Result<(), Outcome> {
-        let (trace, end) = super::position::run(self);
-        self.record.positioning = trace;
-        end
+    fn position(&mut self) -> Result<(), CycleOutcome> {
+        let observer = &mut *self.observer;
+        let cell = &mut *self.cell;
+        let positioned = position(&mut cell.devices, &cell.config, &cell.calibration, |view| {
+            observer.frame(
+                FrameKind::Positioning {
+                    index: view.index,
+                    pose: view.pose,
+                },
+                view.eye,
+            );
+        });
+        self.record.positioning = positioned.trace;
+        for (device, n) in positioned.dropped {
+            for _ in 0..n {
+                self.record.events.push(Event::FrameDropped {
+                    device,
+                    stage: Stage::Positioning,
+                });
+            }
+        }
+        if let Some(cause) = positioned.lost_because {
+            self.record.events.push(Event::TargetNotMeasured {
+                stage: Stage::Positioning,
+                cause,
+            });
+        }
+        match positioned.end {
+            Ok(()) => Ok(()),
+            Err(Error::NotConverged(vgr_servo::PositioningOutcome::TargetLost { .. })) => {
+                Err(CycleOutcome::PartLost {
+                    stage: Stage::Positioning,
+                })
+            }
+            Err(e @ Error::Hardware { .. }) => Err(CycleOutcome::HardwareFault {
+                stage: Stage::Positioning,
+                cause: Arc::new(e),
+            }),
+            Err(e) => Err(CycleOutcome::PositioningFailed { cause: Arc::new(e) }),
+        }
     }
 
     /// Captures both cameras at `pose`, measures the part and plans a grasp
     /// (for a retry, through every level when so configured).
-    fn observe_and_plan(&mut self, pose: WorldPose, retry: bool) -> Result<Planned, Outcome> {
+    fn observe_and_plan(&mut self, pose: WorldPose, retry: bool) -> Result<Planned, CycleOutcome> {
         let eye = self.capture_eye()?;
         let side = self.capture_side()?;
         let mut planner = self.config().planner;
@@ -183,21 +224,18 @@ where
         }
         let planned =
             perception::observe_and_plan(&eye.image, &side.image, &pose, self.config(), &planner)
-                .map_err(|e| Outcome::VisionFault {
-                stage: self.stage,
-                message: e.to_string(),
-            })?;
+                .map_err(|e| self.vision_fault(e))?;
         let Some(planned) = planned else {
-            return Err(Outcome::PartLost { stage: self.stage });
+            return Err(CycleOutcome::PartLost { stage: self.stage });
         };
-        if let (Some(o), Some(p)) = (self.record.observation.take(), self.record.plan.take()) {
+        if let (Some(o), Some(p)) = (self.record.measurement.take(), self.record.plan.take()) {
             self.record.earlier_plans.push((o, p));
         }
-        self.record.observation = Some(planned.observation);
+        self.record.measurement = Some(planned.measurement);
         self.record.gripper_px = Some(planned.gripper);
         self.record.plan = Some(planned.plan.clone());
-        self.record.frames.grasp = Some(eye.image);
-        self.record.frames.side = Some(side.image);
+        self.observer.frame(FrameKind::GraspPlanned, &eye.image);
+        self.observer.frame(FrameKind::SideAtGrasp, &side.image);
         Ok(planned)
     }
 
@@ -207,9 +245,9 @@ where
         &self,
         planned: &Planned,
         tried: &[GraspPose],
-    ) -> Result<Option<(vgr_grasp::Grasp, GraspPose)>, Outcome> {
+    ) -> Result<Option<(vgr_grasp::Grasp, GraspPose)>, CycleOutcome> {
         let c = self.config();
-        let obs = &planned.observation;
+        let obs = &planned.measurement;
         let grasp_z = (obs.part_top_mm - c.motion.grasp_depth_mm.min(obs.part_top_mm / 2.0))
             .max(c.motion.min_tool_z_mm);
         let closure = c.grasping.require_force_closure;
@@ -228,10 +266,7 @@ where
                 c.gripper.jaw_axis_rad,
                 grasp_z,
             )
-            .map_err(|e| Outcome::VisionFault {
-                stage: self.stage,
-                message: e.to_string(),
-            })?;
+            .map_err(|e| self.vision_fault(e))?;
             // The hand-eye residual, measured in the tool frame at the
             // observation heading.
             let [cx, cy] = c.motion.grasp_correction_mm;
@@ -242,11 +277,8 @@ where
                 let d = ((t.center[0] - pose.center[0]).powi(2)
                     + (t.center[1] - pose.center[1]).powi(2))
                 .sqrt();
-                let da = super::geometry::nearest_equivalent(
-                    t.axis_angle - pose.axis_angle,
-                    0.0,
-                    std::f64::consts::PI,
-                );
+                let da =
+                    nearest_equivalent(t.axis_angle - pose.axis_angle, 0.0, std::f64::consts::PI);
                 d < SAME_GRASP_MM && da.abs() < SAME_GRASP_RAD
             });
             if !same {
@@ -257,25 +289,28 @@ where
     }
 
     /// Lift, carry to the bin, release, lift.
-    fn place(&mut self, decision: Decision) -> Result<(), Outcome> {
+    fn place(&mut self, grade: Grade) -> Result<(), CycleOutcome> {
         let c = self.config();
-        let bin = match decision {
-            Decision::Accept => c.bins.accept,
-            Decision::Reject => c.bins.reject,
+        let bin = match grade {
+            Grade::Accept => c.bins.accept,
+            Grade::Reject => c.bins.reject,
         };
         let carry_z = c.motion.carry_z_mm;
         let here = self.arm_pose()?;
-        self.move_to(WorldPose::new(here.x, here.y, carry_z, here.theta), "lift")?;
+        self.move_to(
+            WorldPose::new(here.x, here.y, carry_z, here.theta),
+            Station::Lift,
+        )?;
         self.snapshot("LIFTED");
         let over_bin = WorldPose::new(bin.x_mm, bin.y_mm, carry_z, here.theta);
-        self.move_to(over_bin, "over the bin")?;
+        self.move_to(over_bin, Station::OverBin)?;
         self.move_to(
             WorldPose::new(bin.x_mm, bin.y_mm, bin.release_z_mm, here.theta),
-            "release height",
+            Station::ReleaseHeight,
         )?;
         self.open_gripper()?;
         self.snapshot("RELEASED");
-        self.move_to(over_bin, "lift from the bin")?;
+        self.move_to(over_bin, Station::LiftFromBin)?;
         Ok(())
     }
 
@@ -287,7 +322,7 @@ where
             Ok(()) => true,
             Err(e) => {
                 self.record.events.push(Event::RecoveryProblem {
-                    message: format!("gripper open: {e}"),
+                    cause: Arc::new(Error::hardware(Device::Gripper, e)),
                 });
                 false
             }
@@ -306,14 +341,14 @@ where
                 for target in moves {
                     if let Err(e) = self.cell.devices.arm.move_to(target) {
                         self.record.events.push(Event::RecoveryProblem {
-                            message: format!("arm move to {target:?}: {e}"),
+                            cause: Arc::new(Error::hardware(Device::Arm, e)),
                         });
                         break;
                     }
                 }
             }
             Err(e) => self.record.events.push(Event::RecoveryProblem {
-                message: format!("arm pose: {e}"),
+                cause: Arc::new(Error::hardware(Device::Arm, e)),
             }),
         }
         let arm_pose = self.cell.devices.arm.pose().ok();
@@ -324,15 +359,13 @@ where
         }
     }
 
-    /// An eye-camera frame for the sequence picture only: a failed capture
-    /// does not stop the cycle (a dropped frame is still recorded).
+    /// An eye-camera frame for the observer only: a failed capture does
+    /// not stop the cycle (a dropped frame is still recorded).
     fn snapshot(&mut self, label: &str) {
         match self.cell.devices.eye.capture() {
             Ok(frame) => self
-                .record
-                .frames
-                .grasping
-                .push((label.to_string(), frame.image)),
+                .observer
+                .frame(FrameKind::Snapshot { label }, &frame.image),
             Err(e) if e.kind() == ErrorKind::Timeout => {
                 self.record.events.push(Event::FrameDropped {
                     device: Device::EyeCamera,
@@ -340,23 +373,28 @@ where
                 });
             }
             Err(e) => self.record.events.push(Event::SnapshotFailed {
-                message: e.to_string(),
+                cause: Arc::new(Error::hardware(Device::EyeCamera, e)),
             }),
         }
     }
 
     // --- device access with typed outcomes -------------------------------
 
-    fn fault(&self, device: Device, kind: ErrorKind, message: String) -> Outcome {
-        Outcome::HardwareFault {
-            device,
-            kind,
+    fn fault<D: vgr_hal::Error>(&self, device: Device, error: D) -> CycleOutcome {
+        CycleOutcome::HardwareFault {
             stage: self.stage,
-            message,
+            cause: Arc::new(Error::hardware(device, error)),
         }
     }
 
-    pub(crate) fn capture_eye(&mut self) -> Result<Frame, Outcome> {
+    fn vision_fault(&self, cause: Error) -> CycleOutcome {
+        CycleOutcome::VisionFault {
+            stage: self.stage,
+            cause: Arc::new(cause),
+        }
+    }
+
+    pub(crate) fn capture_eye(&mut self) -> Result<Frame, CycleOutcome> {
         let retries = self.cell.config.retries.capture_retries;
         let mut dropped = 0;
         loop {
@@ -369,12 +407,12 @@ where
                         stage: self.stage,
                     });
                 }
-                Err(e) => return Err(self.fault(Device::EyeCamera, e.kind(), e.to_string())),
+                Err(e) => return Err(self.fault(Device::EyeCamera, e)),
             }
         }
     }
 
-    pub(crate) fn capture_side(&mut self) -> Result<Frame, Outcome> {
+    pub(crate) fn capture_side(&mut self) -> Result<Frame, CycleOutcome> {
         let retries = self.cell.config.retries.capture_retries;
         let mut dropped = 0;
         loop {
@@ -387,47 +425,48 @@ where
                         stage: self.stage,
                     });
                 }
-                Err(e) => return Err(self.fault(Device::SideCamera, e.kind(), e.to_string())),
+                Err(e) => return Err(self.fault(Device::SideCamera, e)),
             }
         }
     }
 
-    pub(crate) fn arm_pose(&mut self) -> Result<WorldPose, Outcome> {
+    pub(crate) fn arm_pose(&mut self) -> Result<WorldPose, CycleOutcome> {
         self.cell
             .devices
             .arm
             .pose()
-            .map_err(|e| self.fault(Device::Arm, e.kind(), e.to_string()))
+            .map_err(|e| self.fault(Device::Arm, e))
     }
 
     /// Moves the arm, refusing (without sending) any pose outside the envelope.
-    pub(crate) fn move_to(&mut self, pose: WorldPose, what: &str) -> Result<(), Outcome> {
+    pub(crate) fn move_to(
+        &mut self,
+        pose: WorldPose,
+        station: Station,
+    ) -> Result<(), CycleOutcome> {
         if !(pose.is_finite() && self.cell.config.envelope.contains(&pose)) {
-            return Err(Outcome::Unreachable {
-                what: what.to_string(),
-                pose,
-            });
+            return Err(CycleOutcome::Unreachable { station, pose });
         }
         self.cell
             .devices
             .arm
             .move_to(pose)
-            .map_err(|e| self.fault(Device::Arm, e.kind(), e.to_string()))
+            .map_err(|e| self.fault(Device::Arm, e))
     }
 
-    fn open_gripper(&mut self) -> Result<(), Outcome> {
+    fn open_gripper(&mut self) -> Result<(), CycleOutcome> {
         self.cell
             .devices
             .gripper
             .open()
-            .map_err(|e| self.fault(Device::Gripper, e.kind(), e.to_string()))
+            .map_err(|e| self.fault(Device::Gripper, e))
     }
 
-    fn close_gripper(&mut self) -> Result<GripResult, Outcome> {
+    fn close_gripper(&mut self) -> Result<GripResult, CycleOutcome> {
         match self.cell.devices.gripper.close() {
             Ok(GripOutcome::Holding { width_mm }) => Ok(GripResult::Holding { width_mm }),
             Ok(GripOutcome::Empty) => Ok(GripResult::Empty),
-            Err(e) => Err(self.fault(Device::Gripper, e.kind(), e.to_string())),
+            Err(e) => Err(self.fault(Device::Gripper, e)),
         }
     }
 }

@@ -7,13 +7,13 @@
 
 use vgr_grasp::PlannerConfig;
 use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
-use vgr_servo::{GainSchedule, ServoConfig, Strategy};
+use vgr_servo::{Envelope, GainSchedule, ServoConfig, Strategy};
 use vgr_vision::{BlobFilter, ShellParams, SideGapConfig, TargetConfig, ThresholdLevel};
 
-use super::error::CellError;
+use crate::error::Error;
 
 /// The whole configuration of a sorting cell.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct CellConfig {
@@ -41,9 +41,31 @@ pub struct CellConfig {
     /// The roundness classifier.
     pub classifier: ClassifierConfig,
     /// The arm's safe envelope: the cell never commands a pose outside it.
+    /// Default: vgr-sim's arm workspace, x within ±200 mm, y within ±220 mm,
+    /// z from 0 to 320 mm, θ within ±π ([`CellConfig::default_envelope`]).
     pub envelope: Envelope,
     /// How often the cell retries a step before it gives up.
     pub retries: RetryConfig,
+}
+
+impl Default for CellConfig {
+    fn default() -> Self {
+        Self {
+            eye_camera: PinholeCamera::default(),
+            side_camera: SideCamera::default(),
+            gripper: GripperConfig::default(),
+            vision: VisionConfig::default(),
+            planner: PlannerConfig::default(),
+            positioning: PositioningConfig::default(),
+            grasping: GraspingConfig::default(),
+            motion: MotionConfig::default(),
+            search: SearchConfig::default(),
+            bins: BinsConfig::default(),
+            classifier: ClassifierConfig::default(),
+            envelope: CellConfig::default_envelope(),
+            retries: RetryConfig::default(),
+        }
+    }
 }
 
 /// The gripper's geometry in millimetres; the cell converts it to pixels at
@@ -146,9 +168,10 @@ pub struct PositioningConfig {
     /// target". The eye-camera goal is the part centred on the nominal
     /// principal point. Default 155.
     pub desired_w_px: f64,
-    /// Tolerances, iteration limit, step limits, envelope. The servo's
-    /// commands stay inside both this envelope and the cell's `envelope`
-    /// (their intersection is used). Default: vgr-servo's.
+    /// Tolerances, iteration limit, step limits, and the envelope the servo
+    /// keeps to while positioning, which must lie inside the cell's
+    /// `envelope` (it is narrower: vgr-servo's default keeps the fingertips
+    /// 30 mm above the table). Default: vgr-servo's.
     pub servo: ServoConfig,
     /// The gain schedule; when left out, the strategy's tuned preset
     /// (`GainSchedule::for_strategy`).
@@ -311,61 +334,6 @@ impl Default for ClassifierConfig {
     }
 }
 
-/// An axis-aligned box of tool poses, `[min, max]` per axis. The defaults
-/// are vgr-sim's arm workspace.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Envelope {
-    /// mm. Default [−200, 200].
-    pub x_mm: [f64; 2],
-    /// mm. Default [−220, 220].
-    pub y_mm: [f64; 2],
-    /// mm. Default [0, 320].
-    pub z_mm: [f64; 2],
-    /// rad. Default [−π, π].
-    pub theta_rad: [f64; 2],
-}
-
-impl Default for Envelope {
-    fn default() -> Self {
-        Self {
-            x_mm: [-200.0, 200.0],
-            y_mm: [-220.0, 220.0],
-            z_mm: [0.0, 320.0],
-            theta_rad: [-std::f64::consts::PI, std::f64::consts::PI],
-        }
-    }
-}
-
-impl Envelope {
-    /// True when every component of `pose` lies inside (bounds included).
-    pub fn contains(&self, pose: &WorldPose) -> bool {
-        let inside = |v: f64, [lo, hi]: [f64; 2]| v >= lo && v <= hi;
-        inside(pose.x, self.x_mm)
-            && inside(pose.y, self.y_mm)
-            && inside(pose.z, self.z_mm)
-            && inside(pose.theta, self.theta_rad)
-    }
-
-    fn validate(&self) -> Result<(), CellError> {
-        for (name, [lo, hi]) in [
-            ("envelope.x_mm", self.x_mm),
-            ("envelope.y_mm", self.y_mm),
-            ("envelope.z_mm", self.z_mm),
-            ("envelope.theta_rad", self.theta_rad),
-        ] {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(CellError::config(
-                    name,
-                    format!("needs finite bounds with min < max, got [{lo}, {hi}]"),
-                ));
-            }
-        }
-        Ok(())
-    }
-}
-
 /// Retry limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -388,34 +356,40 @@ impl Default for RetryConfig {
     }
 }
 
-fn positive(name: &str, value: f64) -> Result<(), CellError> {
+fn positive(name: &str, value: f64) -> Result<(), Error> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(CellError::config(
+        Err(Error::config(
             name,
             format!("must be positive and finite, got {value}"),
         ))
     }
 }
 
-fn finite(name: &str, value: f64) -> Result<(), CellError> {
+fn finite(name: &str, value: f64) -> Result<(), Error> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(CellError::config(
-            name,
-            format!("must be finite, got {value}"),
-        ))
+        Err(Error::config(name, format!("must be finite, got {value}")))
     }
 }
 
 impl CellConfig {
+    /// The default safe envelope: vgr-sim's arm workspace.
+    pub fn default_envelope() -> Envelope {
+        use std::f64::consts::PI;
+        Envelope {
+            min: WorldPose::new(-200.0, -220.0, 0.0, -PI),
+            max: WorldPose::new(200.0, 220.0, 320.0, PI),
+        }
+    }
+
     /// Checks every parameter; the cell refuses to run on an invalid config.
-    pub fn validate(&self) -> Result<(), CellError> {
+    pub fn validate(&self) -> Result<(), Error> {
         self.eye_camera
             .validate()
-            .map_err(|e| CellError::config("eye_camera", e.to_string()))?;
+            .map_err(|e| Error::config("eye_camera", e.to_string()))?;
         positive("side_camera.focal_px", self.side_camera.focal_px)?;
         let g = &self.gripper;
         positive("gripper.min_opening_mm", g.min_opening_mm)?;
@@ -424,13 +398,13 @@ impl CellConfig {
         positive("gripper.finger_depth_mm", g.finger_depth_mm)?;
         finite("gripper.jaw_axis_rad", g.jaw_axis_rad)?;
         if !(g.clearance_mm.is_finite() && g.clearance_mm >= 0.0) {
-            return Err(CellError::config(
+            return Err(Error::config(
                 "gripper.clearance_mm",
                 format!("must be finite and non-negative, got {}", g.clearance_mm),
             ));
         }
         if g.min_opening_mm >= g.max_opening_mm - 2.0 * g.clearance_mm {
-            return Err(CellError::config(
+            return Err(Error::config(
                 "gripper.min_opening_mm",
                 format!(
                     "must be below max_opening_mm less twice the clearance ({} >= {} - 2·{})",
@@ -438,10 +412,24 @@ impl CellConfig {
                 ),
             ));
         }
-        self.envelope.validate()?;
+        self.envelope
+            .validate()
+            .map_err(|e| Error::config("envelope", e.to_string()))?;
+        if !self
+            .envelope
+            .contains_envelope(&self.positioning.servo.envelope)
+        {
+            return Err(Error::config(
+                "positioning.servo.envelope",
+                format!(
+                    "must lie inside the cell's envelope {:?}, got {:?}",
+                    self.envelope, self.positioning.servo.envelope
+                ),
+            ));
+        }
         let m = &self.motion;
         if !(m.home.is_finite() && self.envelope.contains(&m.home)) {
-            return Err(CellError::config(
+            return Err(Error::config(
                 "motion.home",
                 format!("must lie inside the envelope, got {:?}", m.home),
             ));
@@ -450,7 +438,7 @@ impl CellConfig {
         positive("motion.min_tool_z_mm", m.min_tool_z_mm)?;
         for v in m.grasp_correction_mm {
             if !(v.is_finite() && v.abs() <= 50.0) {
-                return Err(CellError::config(
+                return Err(Error::config(
                     "motion.grasp_correction_mm",
                     format!(
                         "must be finite and within ±50 mm, got {:?}",
@@ -464,8 +452,8 @@ impl CellConfig {
             ("bins.accept.release_z_mm", self.bins.accept.release_z_mm),
             ("bins.reject.release_z_mm", self.bins.reject.release_z_mm),
         ] {
-            if !(z.is_finite() && z >= m.min_tool_z_mm && z <= self.envelope.z_mm[1]) {
-                return Err(CellError::config(
+            if !(z.is_finite() && z >= m.min_tool_z_mm && z <= self.envelope.max.z) {
+                return Err(Error::config(
                     name,
                     format!("must lie between motion.min_tool_z_mm and the envelope top, got {z}"),
                 ));
@@ -477,7 +465,7 @@ impl CellConfig {
         ] {
             let pose = WorldPose::new(bin.x_mm, bin.y_mm, m.carry_z_mm, m.home.theta);
             if !(pose.is_finite() && self.envelope.contains(&pose)) {
-                return Err(CellError::config(
+                return Err(Error::config(
                     name,
                     format!(
                         "must lie inside the envelope, got ({}, {})",
@@ -490,29 +478,29 @@ impl CellConfig {
         self.vision
             .target
             .validate()
-            .map_err(|e| CellError::config("vision.target", e.to_string()))?;
+            .map_err(|e| Error::config("vision.target", e.to_string()))?;
         self.vision
             .shell
             .validate()
-            .map_err(|e| CellError::config("vision.shell", e.to_string()))?;
+            .map_err(|e| Error::config("vision.shell", e.to_string()))?;
         self.planner
             .validate()
-            .map_err(|e| CellError::config("planner", e.to_string()))?;
+            .map_err(|e| Error::config("planner", e.to_string()))?;
         positive("positioning.desired_w_px", self.positioning.desired_w_px)?;
         self.positioning
             .servo
             .validate()
-            .map_err(|e| CellError::config("positioning.servo", e.to_string()))?;
+            .map_err(|e| Error::config("positioning.servo", e.to_string()))?;
         if let Some(g) = &self.positioning.gains {
             g.validate()
-                .map_err(|e| CellError::config("positioning.gains", e.to_string()))?;
+                .map_err(|e| Error::config("positioning.gains", e.to_string()))?;
         }
         positive(
             "classifier.max_compactness",
             self.classifier.max_compactness,
         )?;
         if self.retries.grasp_attempts == 0 {
-            return Err(CellError::config(
+            return Err(Error::config(
                 "retries.grasp_attempts",
                 "must be at least 1",
             ));
@@ -523,7 +511,7 @@ impl CellConfig {
     /// Parses a TOML configuration; missing sections and fields take their
     /// defaults. The result is validated.
     #[cfg(feature = "serde")]
-    pub fn from_toml_str(text: &str) -> Result<Self, CellError> {
+    pub fn from_toml_str(text: &str) -> Result<Self, Error> {
         let config: CellConfig = toml::from_str(text)?;
         config.validate()?;
         Ok(config)
@@ -531,9 +519,9 @@ impl CellConfig {
 
     /// Reads and parses a TOML configuration file (see [`CellConfig::from_toml_str`]).
     #[cfg(feature = "serde")]
-    pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, CellError> {
+    pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| CellError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.display().to_string(),
             source,
         })?;
@@ -542,8 +530,8 @@ impl CellConfig {
 
     /// The configuration as TOML text.
     #[cfg(feature = "serde")]
-    pub fn to_toml_string(&self) -> Result<String, CellError> {
-        toml::to_string_pretty(self).map_err(|e| CellError::config("(serialize)", e.to_string()))
+    pub fn to_toml_string(&self) -> Result<String, Error> {
+        toml::to_string_pretty(self).map_err(|e| Error::config("(serialize)", e.to_string()))
     }
 }
 
@@ -573,7 +561,7 @@ mod tests {
         );
 
         let mut c = CellConfig::default();
-        c.envelope.z_mm = [10.0, f64::NAN];
+        c.envelope.max.z = f64::NAN;
         assert!(c.validate().is_err());
 
         let mut c = CellConfig::default();
@@ -599,11 +587,18 @@ mod tests {
     }
 
     #[test]
-    fn envelope_bounds_are_inclusive() {
-        let e = Envelope::default();
+    fn envelope_bounds_are_inclusive_and_the_servo_box_must_fit_inside() {
+        let e = CellConfig::default_envelope();
         assert!(e.contains(&WorldPose::new(200.0, -220.0, 0.0, 0.0)));
         assert!(!e.contains(&WorldPose::new(200.1, 0.0, 10.0, 0.0)));
         assert!(!e.contains(&WorldPose::new(0.0, 0.0, f64::NAN, 0.0)));
+        let mut c = CellConfig::default();
+        c.positioning.servo.envelope.max.z = 400.0;
+        let err = c.validate().expect_err("servo box above the cell's");
+        assert!(
+            err.to_string().contains("positioning.servo.envelope"),
+            "{err}"
+        );
     }
 
     #[cfg(feature = "serde")]

@@ -1,14 +1,16 @@
-//! `vgr::Error`: one error type for everything the cell and the positioning
-//! loop can run into, with the cause kept.
+//! [`Error`]: the one error of the cell, the positioning loop and the
+//! calibration routine, with the cause kept.
 //!
 //! Hardware errors keep the device, the [`ErrorKind`] (so a caller can retry
 //! a timeout or stop on a fault without knowing the device type) and the
 //! device's own error as `source`. Everything else wraps the member crate's
-//! typed error. To add a variant: add it here with `#[error]` text and, for a
-//! member-crate error, `#[from]`; the enum is `#[non_exhaustive]`.
+//! typed error. What happens to a *part* (sorted, lost, a failed grasp) is a
+//! [`CycleOutcome`](crate::CycleOutcome); the outcomes that end in a failure
+//! keep the [`Error`] that caused it.
 
 use thiserror::Error;
 use vgr_hal::ErrorKind;
+use vgr_servo::PositioningOutcome;
 
 /// A device of the cell; which one an [`Error::Hardware`] came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -54,23 +56,44 @@ pub enum Error {
     /// A vision step failed.
     #[error("vision: {0}")]
     Vision(#[from] vgr_vision::VisionError),
-    /// A kinematics computation or calibration failed.
+    /// The grasp planner refused its input.
+    #[error("grasp planning: {0}")]
+    Grasp(#[from] vgr_grasp::GraspError),
+    /// A kinematics computation or calibration failed (a camera model, a
+    /// fit, a model asked outside its domain).
     #[error("kinematics: {0}")]
     Kinematics(#[from] vgr_kinematics::KinematicsError),
-    /// The servo or positioner refused a step.
+    /// The servo or the hybrid positioner refused a step or a setting.
     #[error("servo: {0}")]
     Servo(#[from] vgr_servo::ServoError),
-    /// A positioning run ended without converging (see
-    /// [`PositioningRun::require_converged`](crate::positioning::PositioningRun::require_converged)).
+    /// A positioning run ended without converging: not converged in its
+    /// iterations, diverging, unsafe, or the target lost.
     #[error("positioning: {0}")]
-    Positioning(vgr_servo::Outcome),
-    /// A value given to the cell or the positioning loop is invalid.
+    NotConverged(PositioningOutcome),
+    /// A geometric conversion had no answer (a plane behind the camera,
+    /// coinciding grasp contacts, a non-finite value).
+    #[error("geometry: {0}")]
+    Geometry(String),
+    /// A configuration value or argument is invalid.
     #[error("invalid {name}: {reason}")]
-    InvalidInput {
-        /// Which value.
-        name: &'static str,
+    InvalidConfig {
+        /// Which value (its TOML path for a [`CellConfig`](crate::CellConfig) field).
+        name: String,
         /// Why it is invalid.
         reason: String,
+    },
+    /// The configuration text is not valid TOML for a [`CellConfig`](crate::CellConfig).
+    #[cfg(feature = "serde")]
+    #[error("cell configuration TOML: {0}")]
+    Toml(#[from] toml::de::Error),
+    /// A file could not be read.
+    #[error("reading {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
     },
 }
 
@@ -84,11 +107,26 @@ impl Error {
         }
     }
 
-    /// The hardware error kind, when this is a hardware error.
-    pub fn hardware_kind(&self) -> Option<ErrorKind> {
+    /// The device and hardware error kind, when this is a hardware error.
+    pub fn hardware_kind(&self) -> Option<(Device, ErrorKind)> {
         match self {
-            Error::Hardware { kind, .. } => Some(*kind),
+            Error::Hardware { device, kind, .. } => Some((*device, *kind)),
             _ => None,
+        }
+    }
+
+    /// The positioning outcome, when this is a run that did not converge.
+    pub fn positioning_outcome(&self) -> Option<&PositioningOutcome> {
+        match self {
+            Error::NotConverged(outcome) => Some(outcome),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn config(name: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::InvalidConfig {
+            name: name.into(),
+            reason: reason.into(),
         }
     }
 }
@@ -110,9 +148,19 @@ mod tests {
     #[test]
     fn hardware_errors_keep_device_kind_and_cause() {
         let e = Error::hardware(Device::Arm, Stopped);
-        assert_eq!(e.hardware_kind(), Some(ErrorKind::Fault));
+        assert_eq!(e.hardware_kind(), Some((Device::Arm, ErrorKind::Fault)));
         assert_eq!(e.to_string(), "arm: fault: controller stopped");
         let source = std::error::Error::source(&e).expect("cause kept");
         assert_eq!(source.to_string(), "controller stopped");
+    }
+
+    #[test]
+    fn a_run_that_did_not_converge_keeps_its_outcome() {
+        let e = Error::NotConverged(PositioningOutcome::TargetLost { iterations: 4 });
+        assert!(matches!(
+            e.positioning_outcome(),
+            Some(PositioningOutcome::TargetLost { iterations: 4 })
+        ));
+        assert_eq!(e.hardware_kind(), None);
     }
 }

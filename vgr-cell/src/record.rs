@@ -1,12 +1,15 @@
 //! What the cell did with a part: the typed outcome and the full record.
 
+use std::sync::Arc;
+
+use vgr_grasp::{PlanReport, Rejection};
 use vgr_hal::ErrorKind;
-
-pub use crate::error::Device;
 use vgr_kinematics::WorldPose;
+use vgr_vision::VisionError;
 
-use super::classify::Decision;
-use super::geometry::{GraspPose, Pixel};
+use crate::classify::Grade;
+use crate::error::{Device, Error};
+use crate::geometry::{GraspPose, Pixel};
 
 /// The step of the cycle something happened in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -42,14 +45,112 @@ impl std::fmt::Display for Stage {
     }
 }
 
-/// How a cycle ended.
-#[derive(Debug, Clone, PartialEq)]
+/// Where a move of the cycle was going; names the pose an
+/// [`CycleOutcome::Unreachable`] refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
-pub enum Outcome {
+pub enum Station {
+    /// The home pose.
+    Home,
+    /// A pose of the search pattern.
+    SearchPose,
+    /// The pose the grasp image was taken at (back to it for a retry).
+    ObservationPose,
+    /// Above the grasp, turned to its angle.
+    GraspApproach,
+    /// The grasp itself, fingertips at the grasp height.
+    GraspPose,
+    /// Back up after a grasp that closed on nothing.
+    LiftAfterEmptyGrasp,
+    /// Up to the carry height with the part.
+    Lift,
+    /// Over the bin at the carry height.
+    OverBin,
+    /// Down to the bin's release height.
+    ReleaseHeight,
+    /// Up from the bin after the release.
+    LiftFromBin,
+}
+
+impl std::fmt::Display for Station {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Station::Home => "home",
+            Station::SearchPose => "search pose",
+            Station::ObservationPose => "observation pose",
+            Station::GraspApproach => "grasp approach",
+            Station::GraspPose => "grasp pose",
+            Station::LiftAfterEmptyGrasp => "lift after an empty grasp",
+            Station::Lift => "lift",
+            Station::OverBin => "over the bin",
+            Station::ReleaseHeight => "release height",
+            Station::LiftFromBin => "lift from the bin",
+        })
+    }
+}
+
+/// Why a plan holds no executable grasp: the planner's statistics in brief.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct NoGraspCause {
+    /// Candidate grasps evaluated.
+    pub candidates: usize,
+    /// The deepest quadtree level planned.
+    pub final_level: u8,
+    /// The cost of the best collision-free grasp, when there was one (it
+    /// was above the acceptance cost, or not in force closure).
+    pub best_cost: Option<f64>,
+    /// Candidates rejected.
+    pub rejected: usize,
+    /// The most frequent rejection.
+    pub dominant: Option<Rejection>,
+}
+
+impl NoGraspCause {
+    /// The summary of `plan`.
+    pub fn of(plan: &PlanReport) -> Self {
+        let r = plan.rejections();
+        Self {
+            candidates: plan.candidates(),
+            final_level: plan.final_level(),
+            best_cost: plan.best.map(|g| g.cost),
+            rejected: r.total(),
+            dominant: r.dominant(),
+        }
+    }
+}
+
+impl std::fmt::Display for NoGraspCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} candidates to level {}, ",
+            self.candidates, self.final_level
+        )?;
+        match self.best_cost {
+            Some(c) => write!(f, "best cost {c:.2}")?,
+            None => f.write_str("none collision-free")?,
+        }
+        write!(
+            f,
+            "; rejected {} (dominant: {:?})",
+            self.rejected, self.dominant
+        )
+    }
+}
+
+/// How a cycle ended. The endings that are failures keep their typed cause
+/// (an [`Error`], with `source()` down to the device's or the member
+/// crate's own error), so a caller can tell a diverging run from an unsafe
+/// one, or a camera timeout from an arm fault, without reading text.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub enum CycleOutcome {
     /// The part was grasped, classified and placed in its bin.
     Sorted {
         /// Accept (right bin) or reject (left bin).
-        decision: Decision,
+        grade: Grade,
     },
     /// No part was found at home or anywhere on the search pattern.
     NoPart {
@@ -61,16 +162,19 @@ pub enum Outcome {
         /// Where it was lost.
         stage: Stage,
     },
-    /// Positioning ended without reaching the grasp pose (not converged,
-    /// diverging, or a command the servo refused as unsafe).
+    /// Positioning ended without reaching the grasp pose. The cause is
+    /// [`Error::NotConverged`] (not converged, diverging, or a command the
+    /// servo refused as unsafe, with the run's outcome), [`Error::Servo`] or
+    /// [`Error::Kinematics`] (a step or a model refused), or an invalid
+    /// configuration.
     PositioningFailed {
-        /// What the positioner said.
-        reason: String,
+        /// Why.
+        cause: Arc<Error>,
     },
     /// The planner found no acceptable grasp on the part.
     NoGrasp {
-        /// Why (the planner's statistics, in brief).
-        reason: String,
+        /// The planner's statistics.
+        cause: NoGraspCause,
     },
     /// Every grasp attempt closed on nothing.
     GraspFailed {
@@ -80,87 +184,111 @@ pub enum Outcome {
     /// A pose the cycle needed lies outside the safe envelope; it was not sent.
     Unreachable {
         /// What the pose was for.
-        what: String,
+        station: Station,
         /// The pose.
         pose: WorldPose,
     },
-    /// A device reported an error.
+    /// A device reported an error; the cause is an [`Error::Hardware`]
+    /// with the device, the kind and the device's error.
     HardwareFault {
-        /// Which device.
-        device: Device,
-        /// The error's kind.
-        kind: ErrorKind,
         /// Where in the cycle.
         stage: Stage,
-        /// The device's message.
-        message: String,
+        /// The error.
+        cause: Arc<Error>,
     },
-    /// A vision or planning computation failed on the frame it was given.
+    /// A vision, planning or camera-model computation failed on the frame it
+    /// was given.
     VisionFault {
         /// Where in the cycle.
         stage: Stage,
         /// The error.
-        message: String,
+        cause: Arc<Error>,
     },
 }
 
-impl Outcome {
-    /// True for [`Outcome::Sorted`].
+impl CycleOutcome {
+    /// True for [`CycleOutcome::Sorted`].
     pub fn is_sorted(&self) -> bool {
-        matches!(self, Outcome::Sorted { .. })
+        matches!(self, CycleOutcome::Sorted { .. })
+    }
+
+    /// The grade, when the part was sorted.
+    pub fn grade(&self) -> Option<Grade> {
+        match self {
+            CycleOutcome::Sorted { grade } => Some(*grade),
+            _ => None,
+        }
+    }
+
+    /// The typed cause of a failure, when it has one.
+    pub fn cause(&self) -> Option<&Error> {
+        match self {
+            CycleOutcome::PositioningFailed { cause }
+            | CycleOutcome::HardwareFault { cause, .. }
+            | CycleOutcome::VisionFault { cause, .. } => Some(cause),
+            _ => None,
+        }
+    }
+
+    /// The device and error kind of a [`CycleOutcome::HardwareFault`].
+    pub fn hardware(&self) -> Option<(Device, ErrorKind)> {
+        match self {
+            CycleOutcome::HardwareFault { cause, .. } => cause.hardware_kind(),
+            _ => None,
+        }
     }
 
     /// A short label for tables.
     pub fn label(&self) -> String {
         match self {
-            Outcome::Sorted { decision } => format!("sorted:{decision}"),
-            Outcome::NoPart { .. } => "no-part".into(),
-            Outcome::PartLost { stage } => format!("part-lost:{stage}"),
-            Outcome::PositioningFailed { .. } => "positioning-failed".into(),
-            Outcome::NoGrasp { .. } => "no-grasp".into(),
-            Outcome::GraspFailed { .. } => "grasp-failed".into(),
-            Outcome::Unreachable { .. } => "unreachable".into(),
-            Outcome::HardwareFault { device, kind, .. } => format!("fault:{device}:{kind}"),
-            Outcome::VisionFault { stage, .. } => format!("vision-fault:{stage}"),
+            CycleOutcome::Sorted { grade } => format!("sorted:{grade}"),
+            CycleOutcome::NoPart { .. } => "no-part".into(),
+            CycleOutcome::PartLost { stage } => format!("part-lost:{stage}"),
+            CycleOutcome::PositioningFailed { .. } => "positioning-failed".into(),
+            CycleOutcome::NoGrasp { .. } => "no-grasp".into(),
+            CycleOutcome::GraspFailed { .. } => "grasp-failed".into(),
+            CycleOutcome::Unreachable { .. } => "unreachable".into(),
+            CycleOutcome::HardwareFault { cause, .. } => match cause.hardware_kind() {
+                Some((device, kind)) => format!("fault:{device}:{kind}"),
+                None => "fault".into(),
+            },
+            CycleOutcome::VisionFault { stage, .. } => format!("vision-fault:{stage}"),
         }
     }
 }
 
-impl std::fmt::Display for Outcome {
+impl std::fmt::Display for CycleOutcome {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Outcome::Sorted { decision } => write!(f, "sorted ({decision})"),
-            Outcome::NoPart { poses_searched } => {
+            CycleOutcome::Sorted { grade } => write!(f, "sorted ({grade})"),
+            CycleOutcome::NoPart { poses_searched } => {
                 write!(
                     f,
                     "no part in view at home or {poses_searched} search poses"
                 )
             }
-            Outcome::PartLost { stage } => write!(f, "part lost from view during {stage}"),
-            Outcome::PositioningFailed { reason } => write!(f, "positioning failed: {reason}"),
-            Outcome::NoGrasp { reason } => write!(f, "no acceptable grasp: {reason}"),
-            Outcome::GraspFailed { attempts } => {
+            CycleOutcome::PartLost { stage } => write!(f, "part lost from view during {stage}"),
+            CycleOutcome::PositioningFailed { cause } => write!(f, "positioning failed: {cause}"),
+            CycleOutcome::NoGrasp { cause } => write!(f, "no acceptable grasp: {cause}"),
+            CycleOutcome::GraspFailed { attempts } => {
                 write!(f, "grasp failed: {attempts} attempt(s) closed on nothing")
             }
-            Outcome::Unreachable { what, pose } => {
-                write!(f, "{what} at {pose:?} is outside the envelope; not sent")
+            CycleOutcome::Unreachable { station, pose } => {
+                write!(f, "{station} at {pose:?} is outside the envelope; not sent")
             }
-            Outcome::HardwareFault {
-                device,
-                kind,
-                stage,
-                message,
-            } => write!(f, "{device} {kind} during {stage}: {message}"),
-            Outcome::VisionFault { stage, message } => {
-                write!(f, "vision failed during {stage}: {message}")
+            CycleOutcome::HardwareFault { stage, cause } => {
+                write!(f, "{cause} (during {stage})")
+            }
+            CycleOutcome::VisionFault { stage, cause } => {
+                write!(f, "vision failed during {stage}: {cause}")
             }
         }
     }
 }
 
 /// Something worth knowing that did not end the cycle.
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Debug, Clone)]
+#[non_exhaustive]
 pub enum Event {
     /// A capture timed out and was retried.
     FrameDropped {
@@ -169,10 +297,10 @@ pub enum Event {
         /// Where in the cycle.
         stage: Stage,
     },
-    /// A capture for the sequence picture failed (the cycle went on).
+    /// A capture for the observer failed (the cycle went on).
     SnapshotFailed {
-        /// The device's message.
-        message: String,
+        /// The device's error.
+        cause: Arc<Error>,
     },
     /// No part at home; the search pattern found one at this pose.
     FoundBySearch {
@@ -189,20 +317,20 @@ pub enum Event {
     ReplannedAllLevels,
     /// The retry's plan held no grasp but the ones already tried.
     NoOtherGrasp {
-        /// The plan's statistics, in brief.
-        reason: String,
+        /// The plan's statistics.
+        cause: NoGraspCause,
     },
-    /// The target could not be measured (why, in the vision's words).
+    /// The target could not be measured.
     TargetNotMeasured {
         /// Where in the cycle.
         stage: Stage,
-        /// The vision error.
-        reason: String,
+        /// Why.
+        cause: VisionError,
     },
     /// Something went wrong while making the cell safe after the cycle.
     RecoveryProblem {
-        /// What.
-        message: String,
+        /// The device's error.
+        cause: Arc<Error>,
     },
 }
 
@@ -257,7 +385,7 @@ impl SafeState {
 /// What the cell measured on the part at the grasp height.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Observation {
+pub struct PartMeasurement {
     /// The tool pose the grasp image was taken at.
     pub pose: WorldPose,
     /// Side-camera gap between tool point and part top, px.
@@ -272,31 +400,17 @@ pub struct Observation {
     pub area_px: f64,
 }
 
-/// The images a cycle keeps for its sequence picture.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct CycleFrames {
-    /// Every eye-camera frame from finding the part to the end of positioning.
-    pub servo: Vec<image::GrayImage>,
-    /// The eye-camera frame the (last) grasp was planned on.
-    pub grasp: Option<image::GrayImage>,
-    /// Eye-camera frames of the grasp itself, labelled ("TURNED" over the
-    /// grasp, "LIFTED" with the part): they fill the first six panels of the
-    /// sequence when positioning took fewer than six frames.
-    pub grasping: Vec<(String, image::GrayImage)>,
-    /// The side-camera frame `w` was measured on at the grasp height.
-    pub side: Option<image::GrayImage>,
-}
-
-/// Everything the cell did with one part.
+/// Everything the cell did with one part: plain data, no images (the
+/// frames go to the [`CycleObserver`](crate::CycleObserver) the caller passes).
 #[derive(Debug, Clone)]
 pub struct PartRecord {
     /// Position in the run, from 0.
     pub index: usize,
     /// How the cycle ended.
-    pub outcome: Outcome,
-    /// The roundness decision (taken before grasping; `None` if the cycle
+    pub outcome: CycleOutcome,
+    /// The roundness grade (taken before grasping; `None` if the cycle
     /// ended before the part was measured).
-    pub decision: Option<Decision>,
+    pub grade: Option<Grade>,
     /// Compactness p²/(4πA) of the hole-free silhouette at the grasp height.
     pub compactness: Option<f64>,
     /// Search poses visited after the home view.
@@ -305,14 +419,14 @@ pub struct PartRecord {
     /// error and time.
     pub positioning: Option<vgr_servo::RunTrace>,
     /// The measurements at the grasp height.
-    pub observation: Option<Observation>,
+    pub measurement: Option<PartMeasurement>,
     /// The grasp plan of the last attempt (levels, samples, ranked grasps).
     pub plan: Option<vgr_grasp::PlanReport>,
     /// The gripper opening in pixels the plan used.
     pub gripper_px: Option<vgr_grasp::Gripper>,
     /// Observations and plans a retry superseded, oldest first (the last
-    /// ones are in `observation` and `plan`).
-    pub earlier_plans: Vec<(Observation, vgr_grasp::PlanReport)>,
+    /// ones are in `measurement` and `plan`).
+    pub earlier_plans: Vec<(PartMeasurement, vgr_grasp::PlanReport)>,
     /// Every grasp attempt, in order.
     pub attempts: Vec<GraspAttempt>,
     /// Things that happened without ending the cycle, in order.
@@ -321,20 +435,18 @@ pub struct PartRecord {
     pub safe: SafeState,
     /// Simulated (or device) time the cycle took, s; `None` without a clock.
     pub time_s: Option<f64>,
-    /// Images for the sequence picture.
-    pub frames: CycleFrames,
 }
 
 impl PartRecord {
     pub(crate) fn new(index: usize) -> Self {
         Self {
             index,
-            outcome: Outcome::NoPart { poses_searched: 0 },
-            decision: None,
+            outcome: CycleOutcome::NoPart { poses_searched: 0 },
+            grade: None,
             compactness: None,
             search_poses: 0,
             positioning: None,
-            observation: None,
+            measurement: None,
             plan: None,
             gripper_px: None,
             earlier_plans: Vec::new(),
@@ -346,7 +458,6 @@ impl PartRecord {
                 inside_envelope: false,
             },
             time_s: None,
-            frames: CycleFrames::default(),
         }
     }
 
@@ -362,41 +473,5 @@ impl PartRecord {
         self.attempts
             .iter()
             .find(|a| matches!(a.result, GripResult::Holding { .. }))
-    }
-
-    /// The nine-frame sequence picture of this cycle (thesis Figs. 41–45),
-    /// each frame reduced by `shrink`.
-    pub fn sequence_image(&self, title: &str, shrink: u32) -> image::RgbImage {
-        let samples: Vec<(Pixel, Pixel)> = self
-            .plan
-            .as_ref()
-            .map(|p| {
-                p.samples
-                    .iter()
-                    .filter_map(|s| s.p2.map(|p2| (s.p1, p2)))
-                    .collect()
-            })
-            .unwrap_or_default();
-        let chosen = self.attempts.last().map(|a| (a.contacts[0], a.contacts[1]));
-        let mut extra = Vec::with_capacity(self.frames.grasping.len() + 1);
-        if let (Some(side), Some(obs)) = (&self.frames.side, &self.observation) {
-            extra.push((format!("SIDE W={:.0}", obs.w_px), side.clone()));
-        }
-        extra.extend(self.frames.grasping.iter().cloned());
-        let input = super::sequence::SequenceInput {
-            title: title.to_string(),
-            servo_frames: &self.frames.servo,
-            extra_frames: &extra,
-            grasp_frame: self.frames.grasp.as_ref(),
-            samples: &samples,
-            chosen,
-            jaw_opening_px: self.gripper_px.map(|g| g.max_opening),
-            decision: match self.outcome {
-                Outcome::Sorted { decision } => Some(decision),
-                _ => None,
-            },
-            outcome: self.outcome.label().to_uppercase(),
-        };
-        super::sequence::compose_sequence(&input, shrink)
     }
 }

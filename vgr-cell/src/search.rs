@@ -2,7 +2,9 @@
 
 use vgr_kinematics::WorldPose;
 
-use super::config::{Envelope, SearchConfig};
+use vgr_servo::Envelope;
+
+use crate::config::SearchConfig;
 
 /// The search poses around `home`, in visiting order: square rings of
 /// growing size (ring `r` holds the `8r` grid points at Chebyshev distance
@@ -89,7 +91,7 @@ mod tests {
             step_mm: 60.0,
             rings: 2,
         };
-        let envelope = Envelope::default();
+        let envelope = crate::CellConfig::default_envelope();
         let poses = search_poses(&home, &config, &envelope);
         // x = 210 and 270 are outside: ring 1 loses its 3 poses at x = 210,
         // ring 2 its 2 at x = 210 and 5 at x = 270.

@@ -9,10 +9,10 @@ use vgr_vision::{
     VisionError, boundary_image, fill_holes, find_target, label_blobs, measure_side_gap,
 };
 
-use super::config::{CellConfig, VisionConfig};
-use super::error::CellError;
-use super::geometry::{Pixel, part_top_height, px_per_mm_at_plane};
-use super::record::Observation;
+use crate::config::{CellConfig, VisionConfig};
+use crate::error::Error;
+use crate::geometry::{Pixel, part_top_height, px_per_mm_at_plane};
+use crate::record::PartMeasurement;
 
 /// The part as one eye-camera frame shows it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,7 +60,7 @@ pub fn compactness_of_mask(mask: &GrayImage) -> Option<f64> {
 /// Everything measured and planned at the grasp height.
 #[derive(Debug, Clone)]
 pub(crate) struct Planned {
-    pub(crate) observation: Observation,
+    pub(crate) measurement: PartMeasurement,
     pub(crate) compactness: f64,
     pub(crate) gripper: Gripper,
     pub(crate) plan: PlanReport,
@@ -74,7 +74,7 @@ pub(crate) fn observe_and_plan(
     pose: &WorldPose,
     config: &CellConfig,
     planner: &vgr_grasp::PlannerConfig,
-) -> Result<Option<Planned>, CellError> {
+) -> Result<Option<Planned>, Error> {
     let target = match find_target(eye, &config.vision.target) {
         Ok(t) => t,
         Err(VisionError::NoTarget { .. }) => return Ok(None),
@@ -95,7 +95,7 @@ pub(crate) fn observe_and_plan(
     let boundary = boundary_image(&mask, &config.vision.shell)?;
     let plan = plan_grasp(&boundary, blob.centroid, &gripper, planner)?;
     Ok(Some(Planned {
-        observation: Observation {
+        measurement: PartMeasurement {
             pose: *pose,
             w_px: gap.w,
             part_top_mm,
@@ -107,21 +107,6 @@ pub(crate) fn observe_and_plan(
         gripper,
         plan,
     }))
-}
-
-/// Why a plan has no acceptable grasp, in one line.
-pub(crate) fn no_grasp_reason(plan: &PlanReport) -> String {
-    let r = plan.rejections();
-    let best = plan.best.map_or("none collision-free".to_string(), |g| {
-        format!("best cost {:.2}", g.cost)
-    });
-    format!(
-        "{} candidates to level {}, {best}; rejected {} (dominant: {:?})",
-        plan.candidates(),
-        plan.final_level(),
-        r.total(),
-        r.dominant()
-    )
 }
 
 #[cfg(test)]

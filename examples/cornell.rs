@@ -64,7 +64,7 @@ const GRIPPER: Gripper = Gripper {
 };
 
 /// Which planner mode plans each scene.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
 enum Planner {
     /// `plan_grasp` with the thesis' early stop (the default config).
     EarlyStop,
@@ -74,6 +74,71 @@ enum Planner {
     Refine,
     /// `plan_exhaustive`, the reference.
     Exhaustive,
+}
+
+/// The background model, as the command line names it.
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum BackgroundArg {
+    /// Picked from the inputs the scene has.
+    Auto,
+    /// One Otsu level for the whole image.
+    Global,
+    /// Sauvola's local threshold.
+    Adaptive,
+    /// Chromaticity and brightness against the table colour.
+    Colour,
+    /// Height above the table plane from the depth image.
+    Depth,
+    /// Colour and depth together.
+    ColourDepth,
+}
+
+impl BackgroundArg {
+    fn model(self) -> Background {
+        match self {
+            BackgroundArg::Auto => Background::Auto,
+            BackgroundArg::Global => Background::Global {
+                level: ThresholdLevel::Otsu,
+                polarity: None,
+            },
+            BackgroundArg::Adaptive => Background::Adaptive {
+                method: AdaptiveMethod::Sauvola { k: 0.3 },
+                radius: 40,
+                offset: 0.0,
+                polarity: None,
+            },
+            BackgroundArg::Colour => Background::Colour(ColourModel::default()),
+            BackgroundArg::Depth => Background::Depth(DepthModel::default()),
+            BackgroundArg::ColourDepth => Background::ColourDepth {
+                colour: ColourModel::default(),
+                depth: DepthModel::default(),
+            },
+        }
+    }
+}
+
+/// The part finder and the grasp planner on a Cornell grasping folder,
+/// scored against its positive rectangles.
+#[derive(clap::Parser)]
+#[command(version, about)]
+struct Cli {
+    /// The folder of pcdNNNNr.png, pcdNNNNd.tiff and pcdNNNNcpos.txt files.
+    dir: PathBuf,
+    /// Use the colour photo only, not the depth image.
+    #[arg(long)]
+    rgb_only: bool,
+    /// The background model.
+    #[arg(long, value_enum, default_value = "auto")]
+    background: BackgroundArg,
+    /// The planner mode.
+    #[arg(long, value_enum, default_value = "early-stop")]
+    planner: Planner,
+    /// Write an overlay per scene into this folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 struct Args {
@@ -86,68 +151,15 @@ struct Args {
 }
 
 fn parse_args() -> Result<Args, String> {
-    let mut dir = None;
-    let mut args = Args {
-        dir: PathBuf::new(),
-        rgb_only: false,
-        planner: Planner::EarlyStop,
-        background: Background::Auto,
-        out: None,
-        json: false,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--rgb-only" => args.rgb_only = true,
-            "--json" => args.json = true,
-            "--background" => {
-                args.background = match it.next().as_deref() {
-                    Some("auto") => Background::Auto,
-                    Some("global") => Background::Global {
-                        level: ThresholdLevel::Otsu,
-                        polarity: None,
-                    },
-                    Some("adaptive") => Background::Adaptive {
-                        method: AdaptiveMethod::Sauvola { k: 0.3 },
-                        radius: 40,
-                        offset: 0.0,
-                        polarity: None,
-                    },
-                    Some("colour") => Background::Colour(ColourModel::default()),
-                    Some("depth") => Background::Depth(DepthModel::default()),
-                    Some("colour-depth") => Background::ColourDepth {
-                        colour: ColourModel::default(),
-                        depth: DepthModel::default(),
-                    },
-                    other => {
-                        return Err(format!(
-                            "--background auto|global|adaptive|colour|depth|colour-depth, got {other:?}"
-                        ));
-                    }
-                }
-            }
-            "--planner" => {
-                args.planner = match it.next().as_deref() {
-                    Some("early-stop") => Planner::EarlyStop,
-                    Some("all-levels") => Planner::AllLevels,
-                    Some("refine") => Planner::Refine,
-                    Some("exhaustive") => Planner::Exhaustive,
-                    other => {
-                        return Err(format!(
-                            "--planner early-stop|all-levels|refine|exhaustive, got {other:?}"
-                        ));
-                    }
-                }
-            }
-            "--out" => args.out = Some(it.next().ok_or("--out needs a folder")?.into()),
-            "-h" | "--help" => return Err(String::new()),
-            flag if flag.starts_with("--") => return Err(format!("unknown option {flag}")),
-            path if dir.is_none() => dir = Some(PathBuf::from(path)),
-            extra => return Err(format!("unexpected argument {extra}")),
-        }
-    }
-    args.dir = dir.ok_or("missing DIR")?;
-    Ok(args)
+    let cli = <Cli as clap::Parser>::parse();
+    Ok(Args {
+        dir: cli.dir,
+        rgb_only: cli.rgb_only,
+        planner: cli.planner,
+        background: cli.background.model(),
+        out: cli.out,
+        json: cli.json,
+    })
 }
 
 /// One scene's result.

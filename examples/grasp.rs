@@ -31,6 +31,32 @@ use imageproc::drawing::{draw_filled_circle_mut, draw_line_segment_mut};
 use vgr_grasp::{Grasp, Gripper, PlanReport, PlannerConfig, Rejection, plan_grasp};
 use vgr_vision::{Polarity, Scene, SceneConfig, ShellParams, boundary_image, find_part};
 
+/// Plans a two-finger grasp on the part in one image and draws it.
+#[derive(Debug, clap::Parser)]
+#[command(version, about)]
+struct Cli {
+    /// The image (PNG).
+    image: String,
+    /// The part is darker than its background.
+    #[arg(long, conflicts_with = "bright_on_dark")]
+    dark_on_light: bool,
+    /// The part is brighter than its background.
+    #[arg(long)]
+    bright_on_dark: bool,
+    /// Accept a part that touches the image border.
+    #[arg(long)]
+    allow_border: bool,
+    /// The gripper's smallest and largest opening, px.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"])]
+    opening: Option<Vec<f64>>,
+    /// Write the overlay here.
+    #[arg(long)]
+    out: Option<String>,
+    /// Print the plan as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
 struct Args {
     image: String,
     /// `None`: chosen from the image border.
@@ -42,43 +68,21 @@ struct Args {
 }
 
 fn parse() -> Result<Args, String> {
-    let mut it = std::env::args().skip(1);
-    let mut args = Args {
-        image: String::new(),
-        polarity: None,
-        allow_border: false,
-        opening: None,
-        out: None,
-        json: false,
-    };
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--dark-on-light" => args.polarity = Some(Polarity::DarkOnBright),
-            "--bright-on-dark" => args.polarity = Some(Polarity::BrightOnDark),
-            "--json" => args.json = true,
-            "--allow-border" => args.allow_border = true,
-            "--out" => args.out = Some(it.next().ok_or("--out needs a path")?),
-            "--opening" => {
-                let mut num = || -> Result<f64, String> {
-                    it.next()
-                        .ok_or("--opening needs MIN MAX")?
-                        .parse::<f64>()
-                        .map_err(|e| format!("--opening: {e}"))
-                };
-                args.opening = Some((num()?, num()?));
-            }
-            other if other.starts_with("--") => return Err(format!("unknown option {other}")),
-            path => args.image = path.to_string(),
-        }
-    }
-    if args.image.is_empty() {
-        return Err(
-            "usage: grasp IMAGE.png [--dark-on-light | --bright-on-dark] [--allow-border] \
-                    [--opening MIN MAX] [--out overlay.png] [--json]"
-                .into(),
-        );
-    }
-    Ok(args)
+    let cli = <Cli as clap::Parser>::parse();
+    Ok(Args {
+        image: cli.image,
+        polarity: if cli.dark_on_light {
+            Some(Polarity::DarkOnBright)
+        } else if cli.bright_on_dark {
+            Some(Polarity::BrightOnDark)
+        } else {
+            None
+        },
+        allow_border: cli.allow_border,
+        opening: cli.opening.and_then(|v| Some((*v.first()?, *v.get(1)?))),
+        out: cli.out,
+        json: cli.json,
+    })
 }
 
 fn run() -> Result<(), String> {

@@ -35,37 +35,23 @@ use vgr_vision::{
 /// The modes compared, in print order; the last is the reference.
 const MODES: [&str; 4] = ["early-stop", "all-levels", "refine", "exhaustive"];
 
+/// Plans every silhouette of a folder in each planner mode and compares
+/// the costs with the exhaustive reference.
+#[derive(clap::Parser)]
+#[command(version, about)]
 struct Args {
+    /// A folder of binary silhouettes (PNG), e.g. mpeg7-dev.
     dir: PathBuf,
+    /// Background border added around each silhouette, px.
+    #[arg(long, default_value_t = 16)]
     pad: u32,
+    /// Print the summary as JSON.
+    #[arg(long)]
     json: bool,
 }
 
 fn parse_args() -> Result<Args, String> {
-    let mut args = Args {
-        dir: PathBuf::new(),
-        pad: 16,
-        json: false,
-    };
-    let mut dir = None;
-    let mut it = std::env::args().skip(1);
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--json" => args.json = true,
-            "--pad" => {
-                args.pad = it
-                    .next()
-                    .ok_or("--pad needs a number")?
-                    .parse()
-                    .map_err(|e| format!("--pad: {e}"))?;
-            }
-            flag if flag.starts_with("--") => return Err(format!("unknown option {flag}")),
-            path if dir.is_none() => dir = Some(PathBuf::from(path)),
-            extra => return Err(format!("unexpected argument {extra}")),
-        }
-    }
-    args.dir = dir.ok_or("missing DIR")?;
-    Ok(args)
+    Ok(<Args as clap::Parser>::parse())
 }
 
 fn main() -> ExitCode {

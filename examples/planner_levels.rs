@@ -25,7 +25,14 @@ const THESIS: [(u8, u32, f64); 5] = [
     (5, 8192, 7.79045),
 ];
 
+/// Table 6 of the thesis: the quadtree planner at each expansion level on
+/// the four object classes, against the exhaustive reference.
+#[derive(clap::Parser)]
+#[command(version, about)]
+struct Args {}
+
 fn main() {
+    let Args {} = <Args as clap::Parser>::parse();
     let cases: Vec<_> = shapes::classes()
         .into_iter()
         .map(|(name, mask, opening)| {

@@ -26,6 +26,35 @@ use vgr_vision::{
     TargetConfig, ThresholdLevel, boundary_image, find_part, find_target,
 };
 
+/// The vision front end on one image: the part, its features, the boundary image.
+#[derive(Debug, clap::Parser)]
+#[command(version, about)]
+struct Cli {
+    /// The image (PNG).
+    input: String,
+    /// The part is darker than its background.
+    #[arg(long, conflicts_with = "bright_on_dark")]
+    dark_on_light: bool,
+    /// The part is brighter than its background.
+    #[arg(long)]
+    bright_on_dark: bool,
+    /// Accept a part that touches the image border.
+    #[arg(long)]
+    allow_border: bool,
+    /// Write the annotated picture here.
+    #[arg(long)]
+    out: Option<String>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// A fixed threshold level instead of Otsu's (with the classic target finder).
+    #[arg(long)]
+    level: Option<u8>,
+    /// The largest blob area accepted, px (with the classic target finder).
+    #[arg(long)]
+    max_area: Option<u64>,
+}
+
 struct Args {
     input: String,
     out: Option<String>,
@@ -40,43 +69,22 @@ struct Args {
 }
 
 fn parse_args() -> Result<Args, String> {
-    let mut args = std::env::args().skip(1);
-    let mut parsed = Args {
-        input: String::new(),
-        out: None,
-        json: false,
-        polarity: None,
-        allow_border: false,
-        level: None,
-        max_area: None,
-    };
-    let number = |flag: &str, v: Option<String>| -> Result<u64, String> {
-        v.ok_or(format!("{flag} needs a value"))?
-            .parse()
-            .map_err(|e| format!("{flag}: {e}"))
-    };
-    while let Some(arg) = args.next() {
-        match arg.as_str() {
-            "--dark-on-light" => parsed.polarity = Some(Polarity::DarkOnBright),
-            "--bright-on-dark" => parsed.polarity = Some(Polarity::BrightOnDark),
-            "--allow-border" => parsed.allow_border = true,
-            "--json" => parsed.json = true,
-            "--out" => parsed.out = Some(args.next().ok_or("--out needs a file name")?),
-            "--level" => {
-                let level = number("--level", args.next())?;
-                let level = u8::try_from(level).map_err(|_| "--level must be 0..=255")?;
-                parsed.level = Some(ThresholdLevel::Fixed(level));
-            }
-            "--max-area" => parsed.max_area = Some(number("--max-area", args.next())?),
-            flag if flag.starts_with("--") => return Err(format!("unknown flag {flag}")),
-            file if parsed.input.is_empty() => parsed.input = file.to_string(),
-            extra => return Err(format!("unexpected argument {extra}")),
-        }
-    }
-    if parsed.input.is_empty() {
-        return Err("usage: vision IMAGE.png [--dark-on-light | --bright-on-dark] [--allow-border] [--out FILE.png] [--json] [--level N] [--max-area N]".into());
-    }
-    Ok(parsed)
+    let cli = <Cli as clap::Parser>::parse();
+    Ok(Args {
+        input: cli.input,
+        out: cli.out,
+        json: cli.json,
+        polarity: if cli.dark_on_light {
+            Some(Polarity::DarkOnBright)
+        } else if cli.bright_on_dark {
+            Some(Polarity::BrightOnDark)
+        } else {
+            None
+        },
+        allow_border: cli.allow_border,
+        level: cli.level.map(ThresholdLevel::Fixed),
+        max_area: cli.max_area,
+    })
 }
 
 /// The JSON report: the target (with its blob) and the derived measures.

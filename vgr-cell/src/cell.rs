@@ -46,9 +46,9 @@ pub type Clock<'k> = Box<dyn FnMut() -> f64 + Send + 'k>;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub struct SortingCell<'k, E, S, A, G> {
-    pub(crate) config: CellConfig,
-    pub(crate) devices: Devices<E, S, A, G>,
-    pub(crate) calibration: Calibration,
+    config: CellConfig,
+    devices: Devices<E, S, A, G>,
+    calibration: Calibration,
     clock: Option<Clock<'k>>,
     next_index: usize,
 }
@@ -137,7 +137,9 @@ where
         self.next_index += 1;
         observer.cycle_started(index);
         let mut cycle = cycle::Cycle {
-            cell: self,
+            config: &self.config,
+            calibration: &self.calibration,
+            devices: &mut self.devices,
             observer,
             record: PartRecord::new(index),
             stage: Stage::Start,

@@ -12,9 +12,10 @@ use std::sync::Arc;
 use vgr_hal::{Arm, Camera, Error as _, ErrorKind, Frame, GripOutcome, Gripper};
 use vgr_kinematics::WorldPose;
 
-use crate::cell::SortingCell;
+use crate::calibration::Calibration;
 use crate::classify::{Grade, classify};
 use crate::config::CellConfig;
+use crate::devices::Devices;
 use crate::error::{Device, Error};
 use crate::geometry::{GraspPose, grasp_pose, nearest_equivalent};
 use crate::observer::{CycleObserver, FrameKind};
@@ -33,14 +34,16 @@ const SAME_GRASP_MM: f64 = 4.0;
 const SAME_GRASP_RAD: f64 = 0.2;
 
 /// One cycle in progress: the cell's devices and the record being written.
-pub(crate) struct Cycle<'c, 'k, E, S, A, G> {
-    pub(crate) cell: &'c mut SortingCell<'k, E, S, A, G>,
+pub(crate) struct Cycle<'c, E, S, A, G> {
+    pub(crate) config: &'c CellConfig,
+    pub(crate) calibration: &'c Calibration,
+    pub(crate) devices: &'c mut Devices<E, S, A, G>,
     pub(crate) observer: &'c mut dyn CycleObserver,
     pub(crate) record: PartRecord,
     pub(crate) stage: Stage,
 }
 
-impl<'k, E, S, A, G> Cycle<'_, 'k, E, S, A, G>
+impl<E, S, A, G> Cycle<'_, E, S, A, G>
 where
     E: Camera,
     S: Camera,
@@ -48,7 +51,7 @@ where
     G: Gripper,
 {
     fn config(&self) -> &CellConfig {
-        &self.cell.config
+        self.config
     }
 
     /// The whole cycle; `Ok` only when the part is in its bin.
@@ -173,8 +176,7 @@ where
     /// The positioning run onto the part, recorded.
     fn position(&mut self) -> Result<(), CycleOutcome> {
         let observer = &mut *self.observer;
-        let cell = &mut *self.cell;
-        let positioned = position(&mut cell.devices, &cell.config, &cell.calibration, |view| {
+        let positioned = position(self.devices, self.config, self.calibration, |view| {
             observer.frame(
                 FrameKind::Positioning {
                     index: view.index,
@@ -318,7 +320,7 @@ where
     /// state the cycle left them in; reports what it achieved.
     pub(crate) fn make_safe(&mut self) -> SafeState {
         self.stage = Stage::Recovery;
-        let gripper_open = match self.cell.devices.gripper.open() {
+        let gripper_open = match self.devices.gripper.open() {
             Ok(()) => true,
             Err(e) => {
                 self.record.events.push(Event::RecoveryProblem {
@@ -327,9 +329,9 @@ where
                 false
             }
         };
-        let c = &self.cell.config;
+        let c = self.config;
         let (home, carry_z, envelope) = (c.motion.home, c.motion.carry_z_mm, c.envelope);
-        match self.cell.devices.arm.pose() {
+        match self.devices.arm.pose() {
             Ok(p) => {
                 // Go up before going across, so nothing is swept off the table.
                 let up = WorldPose::new(p.x, p.y, carry_z.max(p.z), p.theta);
@@ -339,7 +341,7 @@ where
                 }
                 moves.push(home);
                 for target in moves {
-                    if let Err(e) = self.cell.devices.arm.move_to(target) {
+                    if let Err(e) = self.devices.arm.move_to(target) {
                         self.record.events.push(Event::RecoveryProblem {
                             cause: Arc::new(Error::hardware(Device::Arm, e)),
                         });
@@ -351,7 +353,7 @@ where
                 cause: Arc::new(Error::hardware(Device::Arm, e)),
             }),
         }
-        let arm_pose = self.cell.devices.arm.pose().ok();
+        let arm_pose = self.devices.arm.pose().ok();
         SafeState {
             gripper_open,
             arm_pose,
@@ -362,7 +364,7 @@ where
     /// An eye-camera frame for the observer only: a failed capture does
     /// not stop the cycle (a dropped frame is still recorded).
     fn snapshot(&mut self, label: &str) {
-        match self.cell.devices.eye.capture() {
+        match self.devices.eye.capture() {
             Ok(frame) => self
                 .observer
                 .frame(FrameKind::Snapshot { label }, &frame.image),
@@ -395,10 +397,10 @@ where
     }
 
     pub(crate) fn capture_eye(&mut self) -> Result<Frame, CycleOutcome> {
-        let retries = self.cell.config.retries.capture_retries;
+        let retries = self.config.retries.capture_retries;
         let mut dropped = 0;
         loop {
-            match self.cell.devices.eye.capture() {
+            match self.devices.eye.capture() {
                 Ok(frame) => return Ok(frame),
                 Err(e) if e.kind() == ErrorKind::Timeout && dropped < retries => {
                     dropped += 1;
@@ -413,10 +415,10 @@ where
     }
 
     pub(crate) fn capture_side(&mut self) -> Result<Frame, CycleOutcome> {
-        let retries = self.cell.config.retries.capture_retries;
+        let retries = self.config.retries.capture_retries;
         let mut dropped = 0;
         loop {
-            match self.cell.devices.side.capture() {
+            match self.devices.side.capture() {
                 Ok(frame) => return Ok(frame),
                 Err(e) if e.kind() == ErrorKind::Timeout && dropped < retries => {
                     dropped += 1;
@@ -431,8 +433,7 @@ where
     }
 
     pub(crate) fn arm_pose(&mut self) -> Result<WorldPose, CycleOutcome> {
-        self.cell
-            .devices
+        self.devices
             .arm
             .pose()
             .map_err(|e| self.fault(Device::Arm, e))
@@ -444,26 +445,24 @@ where
         pose: WorldPose,
         station: Station,
     ) -> Result<(), CycleOutcome> {
-        if !(pose.is_finite() && self.cell.config.envelope.contains(&pose)) {
+        if !(pose.is_finite() && self.config.envelope.contains(&pose)) {
             return Err(CycleOutcome::Unreachable { station, pose });
         }
-        self.cell
-            .devices
+        self.devices
             .arm
             .move_to(pose)
             .map_err(|e| self.fault(Device::Arm, e))
     }
 
     fn open_gripper(&mut self) -> Result<(), CycleOutcome> {
-        self.cell
-            .devices
+        self.devices
             .gripper
             .open()
             .map_err(|e| self.fault(Device::Gripper, e))
     }
 
     fn close_gripper(&mut self) -> Result<GripResult, CycleOutcome> {
-        match self.cell.devices.gripper.close() {
+        match self.devices.gripper.close() {
             Ok(GripOutcome::Holding { width_mm }) => Ok(GripResult::Holding { width_mm }),
             Ok(GripOutcome::Empty) => Ok(GripResult::Empty),
             Err(e) => Err(self.fault(Device::Gripper, e)),

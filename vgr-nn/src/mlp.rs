@@ -214,7 +214,7 @@ impl TryFrom<Unchecked> for Mlp {
 /// Reusable buffers for [`Mlp::forward_into`] (and training): one per
 /// thread of use, made with [`Mlp::workspace`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct Workspace {
+pub struct Scratch {
     /// Every layer's outputs, concatenated (normalised units).
     pub(crate) activations: Vec<f64>,
     /// Every layer's `∂E/∂net`, concatenated like `activations`.
@@ -324,9 +324,9 @@ impl Mlp {
     }
 
     /// Fresh buffers sized for this network.
-    pub fn workspace(&self) -> Workspace {
+    pub fn workspace(&self) -> Scratch {
         let total = self.sizes.iter().sum();
-        Workspace {
+        Scratch {
             activations: vec![0.0; total],
             deltas: vec![0.0; total],
         }
@@ -346,7 +346,7 @@ impl Mlp {
     pub fn forward_into(
         &self,
         input: &[f64],
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         output: &mut [f64],
     ) -> Result<(), NnError> {
         ensure_len("input", self.input_width(), input.len())?;
@@ -394,7 +394,7 @@ impl Mlp {
     pub(crate) fn accumulate_gradient(
         &self,
         target: &[f64],
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         grad: &mut [f64],
     ) -> f64 {
         self.propagate(&mut ws.activations);

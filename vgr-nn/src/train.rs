@@ -325,7 +325,7 @@ impl Mlp {
     fn gradient_sum(
         &self,
         samples: &Samples<'_>,
-        ws: &mut crate::Workspace,
+        ws: &mut crate::Scratch,
         grad: &mut [f64],
     ) -> f64 {
         (0..samples.len())
@@ -337,7 +337,7 @@ impl Mlp {
     }
 
     /// The summed squared error over all samples.
-    fn squared_error(&self, samples: &Samples<'_>, ws: &mut crate::Workspace) -> f64 {
+    fn squared_error(&self, samples: &Samples<'_>, ws: &mut crate::Scratch) -> f64 {
         let total = ws.activations.len();
         (0..samples.len())
             .map(|i| {

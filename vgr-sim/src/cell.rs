@@ -18,7 +18,8 @@ use crate::error::SimError;
 use crate::grasp::GraspReport;
 use crate::parts::Part;
 use crate::render::{render_eye, render_side};
-use crate::world::{PartId, PartLocation, PartPose, PartState, World, actual_pose, uniform};
+use crate::state::{PartId, PartLocation, PartPose, PartState};
+use crate::world::{World, actual_pose, uniform};
 
 type Shared = Arc<Mutex<World>>;
 

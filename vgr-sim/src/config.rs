@@ -152,14 +152,14 @@ impl Default for SideCameraConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
-pub struct Workspace {
+pub struct ArmWorkspace {
     /// Lower bounds (x, y, z mm; theta rad).
     pub min: WorldPose,
     /// Upper bounds.
     pub max: WorldPose,
 }
 
-impl Default for Workspace {
+impl Default for ArmWorkspace {
     /// x ∈ [−200, 200], y ∈ [−220, 220], z ∈ [0, 320] mm (fingertips never
     /// below the table), θ ∈ [−π, π].
     fn default() -> Self {
@@ -171,7 +171,7 @@ impl Default for Workspace {
     }
 }
 
-impl Workspace {
+impl ArmWorkspace {
     /// `Ok` when `p` lies inside; else [`SimError::NotFinite`] if any
     /// coordinate is NaN or infinite, or [`SimError::OutOfWorkspace`] naming
     /// the first axis outside its range.
@@ -210,7 +210,7 @@ impl Workspace {
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct ArmConfig {
     /// Reachable poses.
-    pub workspace: Workspace,
+    pub workspace: ArmWorkspace,
     /// Where the arm starts (commanded pose).
     pub home: WorldPose,
     /// Systematic scale error per axis (x, y, z): true = scale · commanded + offset.
@@ -232,7 +232,7 @@ impl Default for ArmConfig {
     /// about 0.67 s (the thesis' 1.5 Hz).
     fn default() -> Self {
         Self {
-            workspace: Workspace::default(),
+            workspace: ArmWorkspace::default(),
             home: WorldPose::new(0.0, 0.0, 200.0, 0.0),
             scale: [1.008, 0.994, 1.004],
             offset: WorldOffset::new(0.8, -0.5, 0.3, 0.004),
@@ -248,7 +248,7 @@ impl Default for ArmConfig {
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
-pub struct GripperConfig {
+pub struct JawConfig {
     /// Smallest jaw separation (fully closed), mm.
     pub min_opening: f64,
     /// Largest jaw separation (fully open), mm.
@@ -272,7 +272,7 @@ pub struct GripperConfig {
     pub actuation_time_s: f64,
 }
 
-impl Default for GripperConfig {
+impl Default for JawConfig {
     /// Opening 5–90 mm, fingers 14 wide, 10 deep, 45 long, body 70 wide and
     /// 600 tall, μ = 0.5, 1 mm engagement, 0.3 s per action.
     fn default() -> Self {
@@ -404,7 +404,7 @@ pub struct SimConfig {
     /// The arm.
     pub arm: ArmConfig,
     /// The gripper.
-    pub gripper: GripperConfig,
+    pub gripper: JawConfig,
     /// Fault injection.
     pub faults: Faults,
 }
@@ -431,7 +431,7 @@ impl Default for SimConfig {
             eye: EyeCameraConfig::default(),
             side: SideCameraConfig::default(),
             arm: ArmConfig::default(),
-            gripper: GripperConfig::default(),
+            gripper: JawConfig::default(),
             faults: Faults::default(),
         }
     }

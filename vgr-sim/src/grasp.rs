@@ -26,57 +26,9 @@
 use vgr_hal::GripOutcome;
 
 use crate::geometry::{Crossing, line_crossings, oriented_rect, rect_overlaps};
-use crate::world::{Grip, PartId, PartLocation, PartPose, World};
-
-/// Why a grasp ended the way it did.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum GraspReason {
-    /// Force closure: the part is held.
-    Held,
-    /// The gripper already held a part; nothing changed.
-    AlreadyHolding,
-    /// No part outline crosses the grasp axis between the jaws.
-    NothingBetweenJaws,
-    /// The fingertips are above every part (or engage it by less than
-    /// `min_engagement`).
-    AboveParts,
-    /// A finger came down on the part, or the gripper body above the fingers
-    /// did (the part is taller than the fingertips' height plus
-    /// `finger_length` under the body).
-    FingerCollision {
-        /// The part hit.
-        part: PartId,
-    },
-    /// Contacts outside the friction cone.
-    Slipped {
-        /// Angle between the axis and the normal at the +x-jaw contact, rad.
-        angle_plus: f64,
-        /// The same at the other contact, rad.
-        angle_minus: f64,
-        /// The cone half-angle `atan μ`, rad.
-        limit: f64,
-    },
-    /// The part is narrower than the jaws close.
-    TooNarrow {
-        /// Its width along the axis, mm.
-        width: f64,
-    },
-    /// The two jaws would touch different parts.
-    TwoParts,
-}
-
-/// The record of the last `close()`, for tests and reports.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GraspReport {
-    /// What `close()` returned.
-    pub outcome: GripOutcome,
-    /// Why.
-    pub reason: GraspReason,
-    /// The part touched, if any.
-    pub part: Option<PartId>,
-    /// Contact points in world coordinates (jaw on the +axis side first), mm.
-    pub contacts: Option<[[f64; 2]; 2]>,
-}
+pub use crate::state::{GraspReason, GraspReport};
+use crate::state::{Grip, PartLocation, PartPose};
+use crate::world::World;
 
 struct Hit {
     crossing: Crossing,

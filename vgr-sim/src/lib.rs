@@ -90,18 +90,19 @@ pub mod grasp;
 mod parts;
 mod raster;
 mod render;
+mod state;
 mod world;
 
 pub use cell::{SimArm, SimCamera, SimCell, SimGripper};
 pub use config::{
-    ArmConfig, Bin, CameraFaults, EyeCameraConfig, Faults, GripperConfig, MAX_IMAGE_SIDE, Nudge,
-    Occlusion, SideCameraConfig, SimConfig, TableConfig, Workspace,
+    ArmConfig, ArmWorkspace, Bin, CameraFaults, EyeCameraConfig, Faults, JawConfig, MAX_IMAGE_SIDE,
+    Nudge, Occlusion, SideCameraConfig, SimConfig, TableConfig,
 };
 pub use error::SimError;
 pub use geometry::{Outline, P2};
 pub use grasp::{GraspReason, GraspReport};
 pub use parts::{LibraryPart, Part, PartClass};
-pub use world::{PartId, PartLocation, PartPose, PartState};
+pub use state::{PartId, PartLocation, PartPose, PartState};
 
 // The README's examples run as doctests, so the README stays true.
 #[cfg(doctest)]

@@ -20,7 +20,7 @@ use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
 use crate::config::{Occlusion, SimConfig};
 use crate::geometry::{P2, Rigid2, oriented_rect};
 use crate::raster::{Coverage, Rasterizer};
-use crate::world::{PartLocation, PartState};
+use crate::state::{PartLocation, PartState};
 
 /// Reusable buffers, so a frame allocates only its output image. One per
 /// camera.

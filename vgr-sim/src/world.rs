@@ -8,75 +8,9 @@ use vgr_kinematics::WorldPose;
 use crate::config::{Bin, SimConfig};
 use crate::error::{SimError, ensure_finite};
 use crate::geometry::{Rigid2, rect_overlaps};
-use crate::grasp::GraspReport;
 use crate::parts::Part;
 use crate::render::RenderScratch;
-
-/// Identifies a part placed in the cell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct PartId(pub u64);
-
-/// A planar part pose: the position of the part's centroid on the table and
-/// its rotation about world z.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct PartPose {
-    /// mm.
-    pub x: f64,
-    /// mm.
-    pub y: f64,
-    /// rad.
-    pub theta: f64,
-}
-
-impl PartPose {
-    /// A pose from its components.
-    pub const fn new(x: f64, y: f64, theta: f64) -> PartPose {
-        PartPose { x, y, theta }
-    }
-
-    pub(crate) fn rigid(&self) -> Rigid2 {
-        Rigid2::new(self.x, self.y, self.theta)
-    }
-}
-
-/// Where a part is.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PartLocation {
-    /// On the table, visible.
-    Table,
-    /// In the gripper.
-    Held,
-    /// Dropped into the named bin.
-    Bin(String),
-    /// Dropped outside the table.
-    Floor,
-    /// Removed by the vanishing-part fault or by [`crate::SimCell::remove_part`].
-    Gone,
-}
-
-/// Ground truth about one part.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PartState {
-    /// Its id.
-    pub id: PartId,
-    /// The part.
-    pub part: Part,
-    /// True planar pose (for a held part: where it is now, in the air).
-    pub pose: PartPose,
-    /// Height of the part's base above the table, mm (0 unless held).
-    pub elevation: f64,
-    /// Where it is.
-    pub location: PartLocation,
-}
-
-/// A held part's pose in the tool frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Grip {
-    pub rel: PartPose,
-    pub dz: f64,
-}
+use crate::state::{GraspReport, Grip, PartId, PartLocation, PartPose, PartState};
 
 #[derive(Debug)]
 pub(crate) struct Arm {

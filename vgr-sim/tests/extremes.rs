@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use vgr_hal::{Arm, Camera, Gripper, WorldPose};
 use vgr_sim::{
-    LibraryPart, MAX_IMAGE_SIDE, Outline, PartPose, SimCell, SimConfig, SimError, Workspace,
+    ArmWorkspace, LibraryPart, MAX_IMAGE_SIDE, Outline, PartPose, SimCell, SimConfig, SimError,
 };
 
 #[test]
@@ -45,7 +45,7 @@ fn huge_workspace_and_poses_render_and_grasp_without_panic() {
     cfg.table.half_x = 1e300;
     cfg.table.half_y = 1e300;
     cfg.side.camera.position[0] = -1e301;
-    cfg.arm.workspace = Workspace {
+    cfg.arm.workspace = ArmWorkspace {
         min: WorldPose::new(-1e305, -1e305, 0.0, -1e300),
         max: WorldPose::new(1e305, 1e305, 1e305, 1e300),
     };

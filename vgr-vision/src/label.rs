@@ -4,7 +4,7 @@
 use image::{GrayImage, ImageBuffer, Luma};
 
 use crate::blob::{Accumulator, Blob};
-use crate::window::first_byte_with;
+use crate::bytes::first_byte_with;
 
 /// Label image (0 background, `k` for `blobs[k − 1]`) and the blobs in the
 /// raster order of their first pixels.

@@ -31,6 +31,7 @@
 
 mod blob;
 mod boundary_image;
+mod bytes;
 mod error;
 mod label;
 mod polygon;

@@ -8,6 +8,7 @@
 
 use image::GrayImage;
 
+use crate::bytes::{first_byte_with, word};
 use crate::label::burn_runs;
 
 /// A window in image coordinates; `x0`/`y0` may be negative.
@@ -41,37 +42,8 @@ pub(crate) fn nonzero_bbox(image: &GrayImage) -> Option<(u32, u32, u32, u32)> {
     bbox
 }
 
-/// 16 bytes as one word, so empty stretches are skipped 16 pixels at a time
-/// (a byte-wise scan was most of `fill_holes`' time on a 640×480 frame).
-fn word(chunk: &[u8]) -> u128 {
-    let mut bytes = [0u8; 16];
-    bytes.copy_from_slice(chunk);
-    u128::from_le_bytes(bytes)
-}
-
 fn first_nonzero(row: &[u8]) -> Option<usize> {
     first_byte_with(row, u8::MAX)
-}
-
-/// Index of the first byte that has a bit of `mask` set, scanning 16 bytes
-/// at a time.
-#[inline]
-pub(crate) fn first_byte_with(bytes: &[u8], mask: u8) -> Option<usize> {
-    let wide = u128::from_le_bytes([mask; 16]);
-    let mut chunks = bytes.chunks_exact(16);
-    let mut offset = 0;
-    for chunk in &mut chunks {
-        let hits = word(chunk) & wide;
-        if hits != 0 {
-            return Some(offset + hits.trailing_zeros() as usize / 8);
-        }
-        offset += 16;
-    }
-    chunks
-        .remainder()
-        .iter()
-        .position(|&b| b & mask != 0)
-        .map(|i| offset + i)
 }
 
 fn last_nonzero(row: &[u8]) -> Option<usize> {

@@ -15,10 +15,7 @@ use crate::record::{CycleOutcome, PartRecord, Stage};
 /// `Send`, so a cell over `Send` devices can run on its own thread.
 pub type Clock<'k> = Box<dyn FnMut() -> f64 + Send + 'k>;
 
-/// The sorting cell: configuration, devices, calibrations.
-///
-/// On the simulated cell, with visual servoing (the hybrids need a
-/// [`calibrate`] run first, as `examples/sorting_cell.rs` does):
+/// The sorting cell: configuration, devices, calibration.
 ///
 /// The cell is `Send` when its devices are, so it can run on a thread of
 /// its own. On the simulated cell, with visual servoing (the hybrids need a
@@ -37,6 +34,9 @@ pub type Clock<'k> = Box<dyn FnMut() -> f64 + Send + 'k>;
 /// let mut config = CellConfig::default();
 /// config.positioning.strategy = Strategy::VisualServo;
 /// let mut cell = SortingCell::new(config, devices, Calibration::default())?;
+/// // Over Send devices the cell is Send: it may run on a thread of its own.
+/// fn is_send<T: Send>(_: &T) {}
+/// is_send(&cell);
 /// let record = cell.sort_one();
 ///
 /// assert_eq!(record.outcome.grade(), Some(Grade::Accept));

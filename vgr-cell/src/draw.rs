@@ -31,7 +31,7 @@ fn font() -> Option<&'static FontRef<'static>> {
 
 /// Caption size in pixels for a caption scale (1 small, 2 large).
 fn text_px(scale: u32) -> PxScale {
-    PxScale::from(if scale >= 2 { 17.0 } else { 11.0 })
+    PxScale::from(if scale >= 2 { 15.0 } else { 11.0 })
 }
 
 /// Width of `text` at caption `scale`, px.

@@ -4,7 +4,7 @@
 //! * [`line::LineArm`]: an [`Arm`](vgr_hal::Arm) driven by text lines over
 //!   any `Read + Write` (a serial port, a TCP socket), the way the thesis
 //!   drove its CRS C-500 controller.
-//! * [`serial`] (feature `serial`): opens a serial port at the thesis'
+//! * `serial` (feature `serial`): opens a serial port at the thesis'
 //!   9600 baud, 8N1, for a [`line::LineArm`].
 //! * [`image_sequence::ImageSequence`]: a [`Camera`](vgr_hal::Camera) that
 //!   serves the PNG files of a folder (or a list, or images in memory) in

@@ -15,7 +15,7 @@ use vgr_kinematics::WorldPose;
 use crate::calibration::Calibration;
 use crate::classify::{Grade, classify};
 use crate::config::CellConfig;
-use crate::devices::Devices;
+use crate::devices::{Devices, capture_retrying};
 use crate::error::{Device, Error};
 use crate::geometry::{GraspPose, grasp_pose, nearest_equivalent};
 use crate::observer::{CycleObserver, FrameKind};
@@ -50,15 +50,11 @@ where
     A: Arm,
     G: Gripper,
 {
-    fn config(&self) -> &CellConfig {
-        self.config
-    }
-
     /// The whole cycle; `Ok` only when the part is in its bin.
     pub(crate) fn run(&mut self) -> Result<Grade, CycleOutcome> {
         self.stage = Stage::Start;
         self.open_gripper()?;
-        let home = self.config().motion.home;
+        let home = self.config.motion.home;
         self.move_to(home, Station::Home)?;
 
         self.stage = Stage::Search;
@@ -70,12 +66,12 @@ where
         self.stage = Stage::Planning;
         let observe_pose = self.arm_pose()?;
         let mut planned = self.observe_and_plan(observe_pose, false)?;
-        let grade = classify(planned.compactness, &self.config().classifier);
+        let grade = classify(planned.compactness, &self.config.classifier);
         self.record.compactness = Some(planned.compactness);
         self.record.grade = Some(grade);
 
         self.stage = Stage::Grasping;
-        let attempts = self.config().retries.grasp_attempts as usize;
+        let attempts = self.config.retries.grasp_attempts as usize;
         let mut tried: Vec<GraspPose> = Vec::new();
         let mut holding = false;
         for attempt in 1..=attempts {
@@ -91,8 +87,8 @@ where
             let mut choice = self.choose_grasp(&planned, &tried)?;
             if choice.is_none()
                 && attempt == 1
-                && self.config().grasping.retry_all_levels
-                && planned.plan.final_level() < self.config().planner.max_level
+                && self.config.grasping.retry_all_levels
+                && planned.plan.final_level() < self.config.planner.max_level
             {
                 // The early stop left nothing executable (e.g. no ranked grasp
                 // in force closure): plan again through every level.
@@ -151,7 +147,7 @@ where
             self.observer.frame(FrameKind::Found, &frame.image);
             return Ok(());
         }
-        let c = self.config();
+        let c = self.config;
         let poses = search_poses(&c.motion.home, &c.search, &c.envelope);
         for pose in poses {
             self.move_to(pose, Station::SearchPose)?;
@@ -169,8 +165,7 @@ where
     }
 
     fn look(&self, frame: &Frame) -> Result<Option<Look>, CycleOutcome> {
-        perception::look(&frame.image, &self.config().vision)
-            .map_err(|e| self.vision_fault(e.into()))
+        perception::look(&frame.image, &self.config.vision).map_err(|e| self.vision_fault(e.into()))
     }
 
     /// The positioning run onto the part, recorded.
@@ -220,12 +215,12 @@ where
     fn observe_and_plan(&mut self, pose: WorldPose, retry: bool) -> Result<Planned, CycleOutcome> {
         let eye = self.capture_eye()?;
         let side = self.capture_side()?;
-        let mut planner = self.config().planner;
-        if retry && self.config().grasping.retry_all_levels {
+        let mut planner = self.config.planner;
+        if retry && self.config.grasping.retry_all_levels {
             planner.early_stop = false;
         }
         let planned =
-            perception::observe_and_plan(&eye.image, &side.image, &pose, self.config(), &planner)
+            perception::observe_and_plan(&eye.image, &side.image, &pose, self.config, &planner)
                 .map_err(|e| self.vision_fault(e))?;
         let Some(planned) = planned else {
             return Err(CycleOutcome::PartLost { stage: self.stage });
@@ -248,7 +243,7 @@ where
         planned: &Planned,
         tried: &[GraspPose],
     ) -> Result<Option<(vgr_grasp::Grasp, GraspPose)>, CycleOutcome> {
-        let c = self.config();
+        let c = self.config;
         let obs = &planned.measurement;
         let grasp_z = (obs.part_top_mm - c.motion.grasp_depth_mm.min(obs.part_top_mm / 2.0))
             .max(c.motion.min_tool_z_mm);
@@ -292,7 +287,7 @@ where
 
     /// Lift, carry to the bin, release, lift.
     fn place(&mut self, grade: Grade) -> Result<(), CycleOutcome> {
-        let c = self.config();
+        let c = self.config;
         let bin = match grade {
             Grade::Accept => c.bins.accept,
             Grade::Reject => c.bins.reject,
@@ -383,9 +378,13 @@ where
     // --- device access with typed outcomes -------------------------------
 
     fn fault<D: vgr_hal::Error>(&self, device: Device, error: D) -> CycleOutcome {
+        self.hardware_fault(Error::hardware(device, error))
+    }
+
+    fn hardware_fault(&self, cause: Error) -> CycleOutcome {
         CycleOutcome::HardwareFault {
             stage: self.stage,
-            cause: Arc::new(Error::hardware(device, error)),
+            cause: Arc::new(cause),
         }
     }
 
@@ -397,39 +396,27 @@ where
     }
 
     pub(crate) fn capture_eye(&mut self) -> Result<Frame, CycleOutcome> {
-        let retries = self.config.retries.capture_retries;
-        let mut dropped = 0;
-        loop {
-            match self.devices.eye.capture() {
-                Ok(frame) => return Ok(frame),
-                Err(e) if e.kind() == ErrorKind::Timeout && dropped < retries => {
-                    dropped += 1;
-                    self.record.events.push(Event::FrameDropped {
-                        device: Device::EyeCamera,
-                        stage: self.stage,
-                    });
-                }
-                Err(e) => return Err(self.fault(Device::EyeCamera, e)),
-            }
-        }
+        let (retries, stage) = (self.config.retries.capture_retries as usize, self.stage);
+        let events = &mut self.record.events;
+        capture_retrying(&mut self.devices.eye, Device::EyeCamera, retries, || {
+            events.push(Event::FrameDropped {
+                device: Device::EyeCamera,
+                stage,
+            });
+        })
+        .map_err(|e| self.hardware_fault(e))
     }
 
     pub(crate) fn capture_side(&mut self) -> Result<Frame, CycleOutcome> {
-        let retries = self.config.retries.capture_retries;
-        let mut dropped = 0;
-        loop {
-            match self.devices.side.capture() {
-                Ok(frame) => return Ok(frame),
-                Err(e) if e.kind() == ErrorKind::Timeout && dropped < retries => {
-                    dropped += 1;
-                    self.record.events.push(Event::FrameDropped {
-                        device: Device::SideCamera,
-                        stage: self.stage,
-                    });
-                }
-                Err(e) => return Err(self.fault(Device::SideCamera, e)),
-            }
-        }
+        let (retries, stage) = (self.config.retries.capture_retries as usize, self.stage);
+        let events = &mut self.record.events;
+        capture_retrying(&mut self.devices.side, Device::SideCamera, retries, || {
+            events.push(Event::FrameDropped {
+                device: Device::SideCamera,
+                stage,
+            });
+        })
+        .map_err(|e| self.hardware_fault(e))
     }
 
     pub(crate) fn arm_pose(&mut self) -> Result<WorldPose, CycleOutcome> {

@@ -1,6 +1,6 @@
 //! [`Devices`]: the one bundle of the cell's four devices.
 
-use vgr_hal::{Arm, Camera, Frame, WorldPose};
+use vgr_hal::{Arm, Camera, ErrorKind, Frame, WorldPose};
 
 use crate::error::{Device, Error};
 
@@ -30,17 +30,6 @@ impl<E, S, A, G> Devices<E, S, A, G> {
             gripper,
         }
     }
-
-    /// The same devices, lent: a bundle of `&mut` to each, for a run that
-    /// should leave this bundle usable afterwards.
-    pub fn by_ref(&mut self) -> Devices<&mut E, &mut S, &mut A, &mut G> {
-        Devices {
-            eye: &mut self.eye,
-            side: &mut self.side,
-            arm: &mut self.arm,
-            gripper: &mut self.gripper,
-        }
-    }
 }
 
 impl<E, S, A: Arm, G> Devices<E, S, A, G> {
@@ -57,18 +46,25 @@ impl<E, S, A: Arm, G> Devices<E, S, A, G> {
     }
 }
 
-impl<E: Camera, S: Camera, A, G> Devices<E, S, A, G> {
-    /// One frame from the eye camera, hardware errors wrapped (no retry).
-    pub fn capture_eye(&mut self) -> Result<Frame, Error> {
-        self.eye
-            .capture()
-            .map_err(|e| Error::hardware(Device::EyeCamera, e))
-    }
-
-    /// One frame from the side camera, hardware errors wrapped (no retry).
-    pub fn capture_side(&mut self) -> Result<Frame, Error> {
-        self.side
-            .capture()
-            .map_err(|e| Error::hardware(Device::SideCamera, e))
+/// Captures a frame, retrying a timed-out capture (a dropped frame) up to
+/// `retries` times and calling `on_dropped` for each one retried; any other
+/// error, or a timeout past the retries, is the device's hardware error.
+/// The positioning loop and the sorting cycle both capture through this.
+pub(crate) fn capture_retrying<C: Camera>(
+    camera: &mut C,
+    device: Device,
+    retries: usize,
+    mut on_dropped: impl FnMut(),
+) -> Result<Frame, Error> {
+    let mut dropped = 0;
+    loop {
+        match camera.capture() {
+            Ok(frame) => return Ok(frame),
+            Err(e) if vgr_hal::Error::kind(&e) == ErrorKind::Timeout && dropped < retries => {
+                dropped += 1;
+                on_dropped();
+            }
+            Err(e) => return Err(Error::hardware(device, e)),
+        }
     }
 }

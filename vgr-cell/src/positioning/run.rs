@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use image::GrayImage;
-use vgr_hal::{Arm, Camera, ErrorKind, Frame, WorldPose};
+use vgr_hal::{Arm, Camera, Frame, WorldPose};
 use vgr_kinematics::{ImageState, ServoGeometry};
 use vgr_servo::{
     GainSchedule, HybridPositioner, Measurement, NextStep, PdServo, PositioningOutcome, RunTrace,
@@ -13,7 +13,7 @@ use vgr_vision::VisionError;
 
 use super::estimate::StateEstimator;
 use crate::calibration::{Calibration, SharedKinematics};
-use crate::devices::Devices;
+use crate::devices::{Devices, capture_retrying};
 use crate::error::{Device, Error};
 
 /// How long one iteration takes, for the time column of the records when
@@ -258,8 +258,18 @@ impl Positioner {
         &self,
         devices: &mut Devices<E, S, A, G>,
     ) -> Result<(Frame, Frame, Result<ImageState, VisionError>), Error> {
-        let eye = capture(&mut devices.eye, Device::EyeCamera, self.capture_retries)?;
-        let side = capture(&mut devices.side, Device::SideCamera, self.capture_retries)?;
+        let eye = capture_retrying(
+            &mut devices.eye,
+            Device::EyeCamera,
+            self.capture_retries,
+            || {},
+        )?;
+        let side = capture_retrying(
+            &mut devices.side,
+            Device::SideCamera,
+            self.capture_retries,
+            || {},
+        )?;
         let state = self.estimator.estimate(&eye.image, &side.image);
         Ok((eye, side, state))
     }
@@ -368,20 +378,6 @@ impl Positioner {
                     });
                 }
             }
-        }
-    }
-}
-
-/// Captures a frame, retrying timeouts up to `retries` times.
-fn capture<C: Camera>(camera: &mut C, device: Device, retries: usize) -> Result<Frame, Error> {
-    let mut attempt = 0;
-    loop {
-        match camera.capture() {
-            Ok(frame) => return Ok(frame),
-            Err(e) if vgr_hal::Error::kind(&e) == ErrorKind::Timeout && attempt < retries => {
-                attempt += 1;
-            }
-            Err(e) => return Err(Error::hardware(device, e)),
         }
     }
 }

@@ -121,7 +121,7 @@ impl BackgroundArg {
 /// scored against its positive rectangles.
 #[derive(clap::Parser)]
 #[command(version, about)]
-struct Cli {
+struct Args {
     /// The folder of pcdNNNNr.png, pcdNNNNd.tiff and pcdNNNNcpos.txt files.
     dir: PathBuf,
     /// Use the colour photo only, not the depth image.
@@ -141,27 +141,6 @@ struct Cli {
     json: bool,
 }
 
-struct Args {
-    dir: PathBuf,
-    rgb_only: bool,
-    planner: Planner,
-    background: Background,
-    out: Option<PathBuf>,
-    json: bool,
-}
-
-fn parse_args() -> Result<Args, String> {
-    let cli = <Cli as clap::Parser>::parse();
-    Ok(Args {
-        dir: cli.dir,
-        rgb_only: cli.rgb_only,
-        planner: cli.planner,
-        background: cli.background.model(),
-        out: cli.out,
-        json: cli.json,
-    })
-}
-
 /// One scene's result.
 struct SceneResult {
     name: String,
@@ -176,19 +155,7 @@ struct SceneResult {
 }
 
 fn main() -> ExitCode {
-    let args = match parse_args() {
-        Ok(a) => a,
-        Err(e) => {
-            if !e.is_empty() {
-                eprintln!("error: {e}");
-            }
-            eprintln!(
-                "usage: cornell DIR [--rgb-only] [--background auto|global|adaptive|colour|depth|colour-depth] \
-                 [--planner early-stop|all-levels|refine|exhaustive] [--out OVERLAYS] [--json]"
-            );
-            return ExitCode::from(2);
-        }
-    };
+    let args = <Args as clap::Parser>::parse();
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -256,7 +223,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             "\n{} scenes ({}, background {:?}): top-1 {:.1} %, top-5 {:.1} %, segmentation {:.1} %, found {:.1} %, median {:.2} ms per scene (find_part + boundary image + plan)",
             results.len(),
             if args.rgb_only { "RGB" } else { "RGB-D" },
-            args.background,
+            args.background.model(),
             100.0 * fraction(|r| r.top1),
             100.0 * fraction(|r| r.top5),
             100.0 * fraction(|r| r.segmentation_ok),
@@ -302,7 +269,7 @@ fn run_scene(
     };
     let start = Instant::now();
     let config = SceneConfig {
-        background: args.background,
+        background: args.background.model(),
         ..SceneConfig::default()
     };
     let part = match find_part(&scene, &config) {

@@ -23,26 +23,27 @@
 //! grasp in blue and the open fingers' footprints. `--json` prints the whole
 //! `PlanReport` (without samples) as one JSON object.
 
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::PolarityArgs;
+
 use std::process::ExitCode;
 use std::time::Instant;
 
 use image::{GrayImage, Rgb, RgbImage};
 use imageproc::drawing::{draw_filled_circle_mut, draw_line_segment_mut};
 use vgr_grasp::{Grasp, Gripper, PlanReport, PlannerConfig, Rejection, plan_grasp};
-use vgr_vision::{Polarity, Scene, SceneConfig, ShellParams, boundary_image, find_part};
+use vgr_vision::{Scene, SceneConfig, ShellParams, boundary_image, find_part};
 
 /// Plans a two-finger grasp on the part in one image and draws it.
 #[derive(Debug, clap::Parser)]
 #[command(version, about)]
-struct Cli {
+struct Args {
     /// The image (PNG).
     image: String,
-    /// The part is darker than its background.
-    #[arg(long, conflicts_with = "bright_on_dark")]
-    dark_on_light: bool,
-    /// The part is brighter than its background.
-    #[arg(long)]
-    bright_on_dark: bool,
+    #[command(flatten)]
+    polarity: PolarityArgs,
     /// Accept a part that touches the image border.
     #[arg(long)]
     allow_border: bool,
@@ -57,43 +58,15 @@ struct Cli {
     json: bool,
 }
 
-struct Args {
-    image: String,
-    /// `None`: chosen from the image border.
-    polarity: Option<Polarity>,
-    allow_border: bool,
-    opening: Option<(f64, f64)>,
-    out: Option<String>,
-    json: bool,
-}
-
-fn parse() -> Result<Args, String> {
-    let cli = <Cli as clap::Parser>::parse();
-    Ok(Args {
-        image: cli.image,
-        polarity: if cli.dark_on_light {
-            Some(Polarity::DarkOnBright)
-        } else if cli.bright_on_dark {
-            Some(Polarity::BrightOnDark)
-        } else {
-            None
-        },
-        allow_border: cli.allow_border,
-        opening: cli.opening.and_then(|v| Some((*v.first()?, *v.get(1)?))),
-        out: cli.out,
-        json: cli.json,
-    })
-}
-
 fn run() -> Result<(), String> {
-    let args = parse()?;
+    let args = <Args as clap::Parser>::parse();
     let gray = image::open(&args.image)
         .map_err(|e| format!("{}: {e}", args.image))?
         .to_luma8();
     // The largest blob off the image border (in a photo the table or the
     // lit background is one huge blob touching the edges); if every blob
     // touches it, the largest of all.
-    let mut config = SceneConfig::plain_background(args.polarity);
+    let mut config = SceneConfig::plain_background(args.polarity.polarity());
     config.choice.allow_border = args.allow_border;
     let scene = Scene::gray(&gray);
     let target = find_part(&scene, &config)
@@ -115,9 +88,10 @@ fn run() -> Result<(), String> {
     // axis 2b (a disc: its diameter; a bar of thickness t: 1.15 t), so a jaw
     // 30 % wider fits any part across its narrow side whatever its shape.
     let narrow = 2.0 * target.blob.axes().1;
-    let gripper = match args.opening {
-        Some((min, max)) => Gripper::new(min, max, finger, finger),
-        None => Gripper::new(3.0, (1.3 * narrow).clamp(8.0, big * 1.5), finger, finger),
+    let gripper = match args.opening.as_deref() {
+        // clap takes exactly two values for --opening.
+        Some(&[min, max]) => Gripper::new(min, max, finger, finger),
+        _ => Gripper::new(3.0, (1.3 * narrow).clamp(8.0, big * 1.5), finger, finger),
     };
     let config = PlannerConfig::default();
     let start = Instant::now();

@@ -50,16 +50,11 @@ struct Args {
     json: bool,
 }
 
-fn parse_args() -> Result<Args, String> {
-    Ok(<Args as clap::Parser>::parse())
-}
-
 fn main() -> ExitCode {
-    match parse_args().and_then(|a| run(&a)) {
+    match run(&<Args as clap::Parser>::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            eprintln!("usage: grasp_benchmark DIR [--pad N] [--json]");
             ExitCode::FAILURE
         }
     }

@@ -15,6 +15,11 @@
 //! or `--max-area`, the thesis' `find_target` runs with exactly those
 //! settings (bright on dark unless `--dark-on-light`).
 
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::PolarityArgs;
+
 use std::process::ExitCode;
 
 use image::{GrayImage, Rgb, RgbImage};
@@ -29,15 +34,11 @@ use vgr_vision::{
 /// The vision front end on one image: the part, its features, the boundary image.
 #[derive(Debug, clap::Parser)]
 #[command(version, about)]
-struct Cli {
+struct Args {
     /// The image (PNG).
     input: String,
-    /// The part is darker than its background.
-    #[arg(long, conflicts_with = "bright_on_dark")]
-    dark_on_light: bool,
-    /// The part is brighter than its background.
-    #[arg(long)]
-    bright_on_dark: bool,
+    #[command(flatten)]
+    polarity: PolarityArgs,
     /// Accept a part that touches the image border.
     #[arg(long)]
     allow_border: bool,
@@ -47,44 +48,13 @@ struct Cli {
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
-    /// A fixed threshold level instead of Otsu's (with the classic target finder).
+    /// A fixed threshold level instead of Otsu's (with the classic target
+    /// finder; without it and `--max-area`, the automatic part choice).
     #[arg(long)]
     level: Option<u8>,
     /// The largest blob area accepted, px (with the classic target finder).
     #[arg(long)]
     max_area: Option<u64>,
-}
-
-struct Args {
-    input: String,
-    out: Option<String>,
-    json: bool,
-    /// `None`: chosen from the image border.
-    polarity: Option<Polarity>,
-    allow_border: bool,
-    /// `None`: Otsu, with the automatic part choice.
-    level: Option<ThresholdLevel>,
-    /// `None`: any size, with the automatic part choice.
-    max_area: Option<u64>,
-}
-
-fn parse_args() -> Result<Args, String> {
-    let cli = <Cli as clap::Parser>::parse();
-    Ok(Args {
-        input: cli.input,
-        out: cli.out,
-        json: cli.json,
-        polarity: if cli.dark_on_light {
-            Some(Polarity::DarkOnBright)
-        } else if cli.bright_on_dark {
-            Some(Polarity::BrightOnDark)
-        } else {
-            None
-        },
-        allow_border: cli.allow_border,
-        level: cli.level.map(ThresholdLevel::Fixed),
-        max_area: cli.max_area,
-    })
 }
 
 /// The JSON report: the target (with its blob) and the derived measures.
@@ -109,12 +79,13 @@ fn main() -> ExitCode {
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let args = parse_args()?;
+    let args = <Args as clap::Parser>::parse();
+    let polarity = args.polarity.polarity();
     let image = image::open(&args.input)
         .map_err(|e| format!("{}: {e}", args.input))?
         .to_luma8();
     let target = if args.level.is_none() && args.max_area.is_none() {
-        let mut config = SceneConfig::plain_background(args.polarity);
+        let mut config = SceneConfig::plain_background(polarity);
         config.choice.allow_border = args.allow_border;
         let scene = Scene::gray(&image);
         let part = find_part(&scene, &config).or_else(|_| {
@@ -137,8 +108,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         }
     } else {
         let config = TargetConfig {
-            polarity: args.polarity.unwrap_or(Polarity::BrightOnDark),
-            level: args.level.unwrap_or(ThresholdLevel::Otsu),
+            polarity: polarity.unwrap_or(Polarity::BrightOnDark),
+            level: args
+                .level
+                .map_or(ThresholdLevel::Otsu, ThresholdLevel::Fixed),
             filter: BlobFilter {
                 max_area: args.max_area.unwrap_or(u64::MAX),
                 ..BlobFilter::default()

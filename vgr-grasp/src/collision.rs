@@ -122,66 +122,28 @@ mod tests {
     #[test]
     fn free_bar_has_no_collision_and_a_post_in_the_sweep_does() {
         let g = Gripper::new(2.0, 40.0, 8.0, 6.0);
-        // A bar 20 px wide (x 50..=69), grasped across x at y = 40.
-        let bar = image(&[(50, 20, 20, 40)]);
-        let r = Raster::new(&bar);
-        assert_eq!(
+        // Part pixels the open fingers sweep grasping across x at y = 40,
+        // contacts at x = 50 and 69, every pixel counted (tolerance 1000).
+        let swept = |rects: &[(u32, u32, u32, u32)]| {
             swept_part_pixels(
-                &r,
+                &Raster::new(&image(rects)),
                 (50.0, 40.0),
                 (69.0, 40.0),
                 &g,
                 1000,
                 (0, 0, 120, 80),
-                g.max_opening
-            ),
-            0
-        );
+                g.max_opening,
+            )
+        };
+        // A bar 20 px wide (x 50..=69), grasped across x at y = 40.
+        let bar = (50, 20, 20, 40);
+        assert_eq!(swept(&[bar]), 0);
         // A 3×3 post between the open finger (|s| >= 20) and the contact
         // (|s| = 9.5): from the centre 59.5, x in 73..=75 is s in 13.5..15.5.
-        let post = image(&[(50, 20, 20, 40), (73, 39, 3, 3)]);
-        let r = Raster::new(&post);
-        assert_eq!(
-            swept_part_pixels(
-                &r,
-                (50.0, 40.0),
-                (69.0, 40.0),
-                &g,
-                1000,
-                (0, 0, 120, 80),
-                g.max_opening
-            ),
-            9
-        );
+        assert_eq!(swept(&[bar, (73, 39, 3, 3)]), 9);
         // The same post beyond the finger's outer face (s > 20 + 6) is free.
-        let far = image(&[(50, 20, 20, 40), (88, 39, 3, 3)]);
-        let r = Raster::new(&far);
-        assert_eq!(
-            swept_part_pixels(
-                &r,
-                (50.0, 40.0),
-                (69.0, 40.0),
-                &g,
-                1000,
-                (0, 0, 120, 80),
-                g.max_opening
-            ),
-            0
-        );
+        assert_eq!(swept(&[bar, (88, 39, 3, 3)]), 0);
         // Outside the finger's width (|t| > 4) too.
-        let aside = image(&[(50, 20, 20, 40), (73, 46, 3, 3)]);
-        let r = Raster::new(&aside);
-        assert_eq!(
-            swept_part_pixels(
-                &r,
-                (50.0, 40.0),
-                (69.0, 40.0),
-                &g,
-                1000,
-                (0, 0, 120, 80),
-                g.max_opening
-            ),
-            0
-        );
+        assert_eq!(swept(&[bar, (73, 46, 3, 3)]), 0);
     }
 }

@@ -30,10 +30,16 @@
 //!    `ERR SYNTAX <text>`; a move that stopped (e-stop, servo error)
 //!    `ERR FAULT <text>`.
 //! 4. Keep replies under [`line::MAX_LINE`] bytes, in ASCII.
+//! 5. For the tagged framing ([`line::Framing::Tagged`], recommended: it
+//!    makes a late or duplicated reply harmless), a command arrives as
+//!    `#<n> <command>`; answer `#<n> <reply>` with the same `#<n> ` in
+//!    front. Nothing else changes.
 //!
 //! The driver maps the replies onto [`vgr_hal::ErrorKind`] (`RANGE` →
 //! `OutOfWorkspace`, `FAULT` → `Fault`) and a silent controller onto
-//! `Timeout`, so the cell stops safely. `tests/line_arm.rs` has a complete
+//! `Timeout` (each call has a deadline, [`line::Deadlines`]: answer a
+//! `MOVE` within [`line::Deadlines::motion`], 30 s by default), so the cell
+//! stops safely. `tests/line_arm.rs` has a complete
 //! controller in about 60 lines (over a loopback TCP socket) and
 //! `tests/serial_pty.rs` one over a pseudo-terminal at 9600 baud.
 //!

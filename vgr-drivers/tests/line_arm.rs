@@ -7,10 +7,12 @@
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::thread::{self, JoinHandle};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
-use vgr_drivers::line::{LineArm, LineArmError, format_pose, parse_pose};
+use vgr_drivers::line::{
+    Deadlines, Framing, LineArm, LineArmError, MAX_LINE, format_pose, parse_pose,
+};
 use vgr_hal::{Arm, Error as _, ErrorKind, WorldPose};
 
 /// How the controller misbehaves, if at all.
@@ -25,6 +27,14 @@ enum Mode {
     HangUpAfter(u32),
     /// Reply garbage.
     Garbage,
+    /// Answer the first command with 1 KB without a line end every 20 ms,
+    /// for 10 s.
+    Stream,
+    /// Answer the first command with a 256-byte line, 1 byte every 20 ms.
+    Trickle,
+    /// Answer the first command this many milliseconds late, then the
+    /// others at once.
+    LateFirst(u64),
 }
 
 /// The controller's workspace: x, y ∈ [−200, 200], z ∈ [0, 300] mm,
@@ -82,11 +92,40 @@ fn controller(mode: Mode) -> (TcpStream, JoinHandle<[f64; 4]>) {
         let mut moves = 0;
         for (count, line) in reader.lines().enumerate() {
             let Ok(line) = line else { break };
+            // A tagged command `#<n> ...` is answered `#<n> ...`.
+            let (tag, line) = match line.strip_prefix('#').and_then(|l| l.split_once(' ')) {
+                Some((n, rest)) => (format!("#{n} "), rest.to_string()),
+                None => (String::new(), line),
+            };
+            let first = count == 0;
             let reply = match mode {
                 Mode::Silent => continue,
                 Mode::Garbage => "WHAT?".to_string(),
+                Mode::Stream if first => {
+                    let start = Instant::now();
+                    while start.elapsed() < Duration::from_secs(10)
+                        && writer.write_all(&[b'x'; 1024]).is_ok()
+                    {
+                        thread::sleep(Duration::from_millis(20));
+                    }
+                    break;
+                }
+                Mode::Trickle if first => {
+                    for _ in 0..MAX_LINE {
+                        if writer.write_all(b"x").is_err() {
+                            break;
+                        }
+                        thread::sleep(Duration::from_millis(20));
+                    }
+                    "POS 0 0 0 0".to_string()
+                }
+                Mode::LateFirst(ms) if first => {
+                    thread::sleep(Duration::from_millis(ms));
+                    respond(&line, &mut pose, &mut moves, mode)
+                }
                 _ => respond(&line, &mut pose, &mut moves, mode),
             };
+            let reply = format!("{tag}{reply}");
             if writer.write_all(format!("{reply}\n").as_bytes()).is_err() {
                 break;
             }
@@ -195,7 +234,10 @@ fn silence_is_a_timeout_and_a_hang_up_is_disconnected() {
     stream
         .set_read_timeout(Some(Duration::from_millis(100)))
         .unwrap();
-    let mut arm = LineArm::new(stream);
+    let mut arm = LineArm::new(stream).with_deadlines(Deadlines {
+        query: Duration::from_millis(300),
+        ..Deadlines::default()
+    });
     let err = arm.pose().unwrap_err();
     assert_eq!(err.kind(), ErrorKind::Timeout, "{err}");
 
@@ -298,20 +340,26 @@ proptest! {
     }
 }
 
-/// Canned controller replies in, commands out.
+/// A controller with canned answers: each command line written releases
+/// the next answer's bytes (which may hold any number of lines, or none).
 struct Scripted {
-    replies: std::io::Cursor<Vec<u8>>,
+    answers: std::collections::VecDeque<Vec<u8>>,
+    ready: std::collections::VecDeque<u8>,
     sent: Vec<u8>,
 }
 
 impl Read for Scripted {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        self.replies.read(buf)
+        self.ready.read(buf)
     }
 }
 
 impl Write for Scripted {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        for _ in buf.iter().filter(|&&b| b == b'\n') {
+            let answer = self.answers.pop_front().unwrap_or_default();
+            self.ready.extend(answer);
+        }
         self.sent.write(buf)
     }
     fn flush(&mut self) -> std::io::Result<()> {
@@ -319,55 +367,204 @@ impl Write for Scripted {
     }
 }
 
-fn scripted(replies: &[u8]) -> LineArm<Scripted> {
+fn scripted(answers: &[&[u8]]) -> LineArm<Scripted> {
     LineArm::new(Scripted {
-        replies: std::io::Cursor::new(replies.to_vec()),
+        answers: answers.iter().map(|a| a.to_vec()).collect(),
+        ready: Default::default(),
         sent: Vec::new(),
     })
 }
 
+fn some_move() -> WorldPose {
+    WorldPose::new(0.0, 0.0, 100.0, 0.0)
+}
+
 #[test]
 fn only_err_followed_by_a_space_or_nothing_is_an_error_reply() {
-    let mut arm = scripted(b"ERRATIC\nERR\nERR RANGE too far\nERR  FAULT two spaces\n");
+    let mut arm = scripted(&[
+        b"ERRATIC\n",
+        b"ERR\n",
+        b"ERR RANGE too far\n",
+        b"ERR  FAULT two spaces\n",
+    ]);
     // "ERRATIC" is not an ERR reply: it is simply not the OK a MOVE expects.
-    let e = arm
-        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
-        .unwrap_err();
+    let e = arm.move_to(some_move()).unwrap_err();
     assert!(
         matches!(&e, LineArmError::Protocol(m) if m.contains("ERRATIC")),
         "{e:?}"
     );
-    let e = arm
-        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
-        .unwrap_err();
+    let e = arm.move_to(some_move()).unwrap_err();
     assert!(matches!(e, LineArmError::Protocol(_)), "{e:?}");
-    let e = arm
-        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
-        .unwrap_err();
+    let e = arm.move_to(some_move()).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::OutOfWorkspace);
-    let e = arm
-        .move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0))
-        .unwrap_err();
+    let e = arm.move_to(some_move()).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Fault, "{e:?}");
 }
 
 #[test]
 fn a_too_long_reply_is_refused_and_the_next_reply_is_read_in_step() {
-    let mut replies = b"POS ".to_vec();
-    replies.extend(std::iter::repeat_n(
-        b'1',
-        2 * vgr_drivers::line::MAX_LINE as usize,
-    ));
-    replies.extend_from_slice(b"\nOK\n");
-    let mut arm = scripted(&replies);
+    let mut long = b"POS ".to_vec();
+    long.extend(std::iter::repeat_n(b'1', 2 * MAX_LINE));
+    long.push(b'\n');
+    let mut arm = scripted(&[&long, b"OK\n"]);
     assert!(matches!(arm.pose(), Err(LineArmError::Protocol(_))));
     // The rest of the long line was discarded: the MOVE gets its own OK.
-    arm.move_to(WorldPose::new(0.0, 0.0, 100.0, 0.0)).unwrap();
+    arm.move_to(some_move()).unwrap();
+}
+
+/// Issue 14, D2: an over-long reply that is not valid UTF-8 in its first
+/// 256 bytes was an I/O error that left the rest of the line unread, so the
+/// next MOVE read that rest, `OK`, and reported a refused move as done.
+#[test]
+fn an_over_long_reply_that_is_not_utf8_is_dropped_whole() {
+    // 0xFF, 255 × 'A', then "OK" on the same line.
+    let mut invalid = vec![0xFF];
+    invalid.extend([b'A'; 255]);
+    invalid.extend(b"OK\n");
+    // A valid two-byte character split across byte 256.
+    let mut split = vec![b'A'; 255];
+    split.extend("é OK\n".as_bytes());
+    for long in [invalid, split] {
+        let mut arm = scripted(&[&long, b"ERR RANGE z below table\n", b"OK\n"]);
+        let e = arm.move_to(some_move()).unwrap_err();
+        assert!(
+            matches!(&e, LineArmError::Protocol(m) if m.contains("longer")),
+            "{e:?}"
+        );
+        let e = arm.move_to(some_move()).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::OutOfWorkspace, "{e:?}");
+        arm.move_to(some_move()).unwrap();
+    }
+    // A short reply that is not UTF-8 is a protocol error, and in step.
+    let mut arm = scripted(&[b"\xFFOK\n", b"ERR RANGE z\n"]);
+    let e = arm.move_to(some_move()).unwrap_err();
+    assert!(
+        matches!(&e, LineArmError::Protocol(m) if m.contains("UTF-8")),
+        "{e:?}"
+    );
+    assert_eq!(
+        arm.move_to(some_move()).unwrap_err().kind(),
+        ErrorKind::OutOfWorkspace
+    );
+}
+
+/// Issue 14, D3: a duplicated reply (`OK\nOK\n`) made the next MOVE read
+/// the duplicate and succeed although the controller refused it.
+#[test]
+fn a_duplicated_reply_is_stale_and_does_not_answer_the_next_command() {
+    for framing in [Framing::Plain, Framing::Tagged] {
+        let tagged = framing == Framing::Tagged;
+        let answers: [&[u8]; 2] = if tagged {
+            [b"#1 OK\n#1 OK\n", b"#2 ERR RANGE z below table\n"]
+        } else {
+            [b"OK\nOK\n", b"ERR RANGE z below table\n"]
+        };
+        let mut arm = scripted(&answers).with_framing(framing);
+        arm.move_to(some_move()).unwrap();
+        let e = arm.move_to(some_move()).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::OutOfWorkspace, "{framing:?}: {e:?}");
+        assert_eq!(arm.stale_lines(), 1, "{framing:?}");
+        let sent = String::from_utf8(arm.into_inner().sent).unwrap();
+        let first = sent.lines().next().unwrap();
+        assert_eq!(first.starts_with("#1 MOVE "), tagged, "{first}");
+    }
+}
+
+/// Issue 14, D3: a reply that arrives after its call timed out was read as
+/// the answer to the next command.
+#[test]
+fn a_late_reply_after_a_timeout_does_not_answer_the_next_command() {
+    let deadlines = Deadlines {
+        query: Duration::from_millis(150),
+        motion: Duration::from_millis(150),
+    };
+    // Plain framing: the late reply is in by the time the next command goes out.
+    let (stream, handle) = controller(Mode::LateFirst(300));
+    stream
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .unwrap();
+    let mut arm = LineArm::new(stream).with_deadlines(deadlines);
+    let e = arm
+        .move_to(WorldPose::new(1.0, 0.0, 100.0, 0.0))
+        .unwrap_err();
+    assert!(matches!(e, LineArmError::Deadline { .. }), "{e:?}");
+    assert_eq!(e.kind(), ErrorKind::Timeout);
+    thread::sleep(Duration::from_millis(300));
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, -5.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::OutOfWorkspace, "{e:?}");
+    assert_eq!(arm.stale_lines(), 1);
+    assert_eq!(arm.pose().unwrap().x, 1.0);
+    drop(arm);
+    handle.join().unwrap();
+
+    // Tagged framing: the late reply may come at any time, here while the
+    // next command is already waiting for its own.
+    let (stream, handle) = controller(Mode::LateFirst(300));
+    stream
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .unwrap();
+    let mut arm = LineArm::new(stream)
+        .with_deadlines(Deadlines {
+            motion: Duration::from_secs(5),
+            ..deadlines
+        })
+        .with_framing(Framing::Tagged);
+    let e = arm.pose().unwrap_err();
+    assert!(matches!(e, LineArmError::Deadline { .. }), "{e:?}");
+    let e = arm
+        .move_to(WorldPose::new(0.0, 0.0, -5.0, 0.0))
+        .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::OutOfWorkspace, "{e:?}");
+    assert_eq!(arm.stale_lines(), 1);
+    drop(arm);
+    handle.join().unwrap();
+}
+
+/// Issue 14, D1: the read timeout bounded each read, not the call, so a
+/// controller that kept sending bytes without a line end held a call for as
+/// long as it liked (5 s with a 250 ms timeout).
+#[test]
+fn a_call_ends_by_its_deadline_however_the_bytes_arrive() {
+    let read_timeout = Duration::from_millis(250);
+    let query = Duration::from_millis(600);
+    for mode in [Mode::Stream, Mode::Trickle] {
+        let (stream, _handle) = controller(mode);
+        stream.set_read_timeout(Some(read_timeout)).unwrap();
+        let mut arm = LineArm::new(stream).with_deadlines(Deadlines {
+            query,
+            ..Deadlines::default()
+        });
+        let start = Instant::now();
+        let e = arm.pose().unwrap_err();
+        let took = start.elapsed();
+        assert_eq!(e.kind(), ErrorKind::Timeout, "{mode:?}: {e:?}");
+        // The documented bound is the deadline plus one read timeout; the
+        // rest is slack for a loaded machine, far below the 5 s of D1.
+        assert!(
+            took < query + read_timeout + Duration::from_millis(750),
+            "{mode:?}: {took:?}"
+        );
+    }
+}
+
+#[test]
+fn a_move_slower_than_the_read_timeout_is_waited_for() {
+    let (stream, handle) = controller(Mode::LateFirst(400));
+    stream
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .unwrap();
+    let mut arm = LineArm::new(stream);
+    arm.move_to(WorldPose::new(3.0, 0.0, 100.0, 0.0)).unwrap();
+    assert_eq!(arm.pose().unwrap().x, 3.0);
+    drop(arm);
+    handle.join().unwrap();
 }
 
 #[test]
 fn a_command_with_a_line_break_is_refused_before_anything_is_sent() {
-    let mut arm = scripted(b"OK\nOK\n");
+    let mut arm = scripted(&[b"OK\n", b"OK\n"]);
     for bad in ["MOVE 1 2 3 4\nMOVE 5 6 7 8", "WHERE\r"] {
         let e = arm.transact(bad).unwrap_err();
         assert!(matches!(e, LineArmError::Protocol(_)), "{e:?}");
@@ -384,12 +581,14 @@ proptest! {
     fn any_reply_bytes_give_a_result_not_a_panic(
         prefix in prop::sample::select(vec!["", "OK\n", "OK \r\n", "POS 1 2 3 4\n", "ERR RANGE x\n", "ERR\n"]),
         tail in prop::collection::vec(any::<u8>(), 0..400),
+        tagged in any::<bool>(),
     ) {
-        let mut replies = prefix.as_bytes().to_vec();
-        replies.extend(tail);
-        let mut arm = scripted(&replies);
-        let first_line = replies.split(|&b| b == b'\n').next().unwrap_or(&[]);
-        let is_ok_line = replies.contains(&b'\n') && String::from_utf8_lossy(first_line).trim_end() == "OK";
+        let mut answer = prefix.as_bytes().to_vec();
+        answer.extend(tail);
+        let framing = if tagged { Framing::Tagged } else { Framing::Plain };
+        let mut arm = scripted(&[&answer, &answer, &answer]).with_framing(framing);
+        let first_line = answer.split(|&b| b == b'\n').next().unwrap_or(&[]);
+        let is_ok_line = !tagged && answer.contains(&b'\n') && String::from_utf8_lossy(first_line).trim_end() == "OK";
         let moved = arm.move_to(WorldPose::new(1.0, 2.0, 3.0, 0.0));
         prop_assert_eq!(moved.is_ok(), is_ok_line, "{:?}", moved);
         let _ = arm.pose();

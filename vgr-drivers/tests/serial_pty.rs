@@ -11,7 +11,7 @@ use std::io::{BufRead, BufReader, Write};
 use std::thread;
 use std::time::Duration;
 
-use vgr_drivers::line::LineArm;
+use vgr_drivers::line::{Deadlines, LineArm};
 use vgr_drivers::serial::serialport::{
     DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort,
 };
@@ -100,7 +100,10 @@ fn a_silent_controller_is_a_timeout() {
     let (mut host, mut device) = TTYPort::pair().unwrap();
     configure(&mut host, THESIS_BAUD, Duration::from_millis(200)).unwrap();
     configure(&mut device, THESIS_BAUD, Duration::from_secs(5)).unwrap();
-    let mut arm = LineArm::new(host);
+    let mut arm = LineArm::new(host).with_deadlines(Deadlines {
+        query: Duration::from_millis(500),
+        ..Deadlines::default()
+    });
     let err = arm.pose().unwrap_err();
     assert_eq!(err.kind(), ErrorKind::Timeout, "{err}");
     drop(device);

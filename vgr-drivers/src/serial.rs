@@ -34,20 +34,19 @@ pub struct SerialSettings {
     pub path: String,
     /// Line speed. Default [`THESIS_BAUD`].
     pub baud: u32,
-    /// How long one read may wait for the controller before it times out
-    /// ([`vgr_hal::ErrorKind::Timeout`]). Default 2 s: a long move at
-    /// 200 mm/s finishes well within it, and the controller answers `MOVE`
-    /// only when the move has finished.
+    /// How long one read of the port waits: the driver's polling period.
+    /// A call's own limit is its [`Deadlines`](crate::line::Deadlines)
+    /// entry, which it may overrun by at most this. Default 100 ms.
     pub timeout: Duration,
 }
 
 impl SerialSettings {
-    /// 9600 baud, 8N1, no flow control, a 2 s read timeout on `path`.
+    /// 9600 baud, 8N1, no flow control, a 100 ms read timeout on `path`.
     pub fn new(path: impl Into<String>) -> Self {
         Self {
             path: path.into(),
             baud: THESIS_BAUD,
-            timeout: Duration::from_secs(2),
+            timeout: Duration::from_millis(100),
         }
     }
 }

@@ -336,7 +336,7 @@ fn print_table(rows: &[(Scenario, vgr::cell::Grade, PartRecord)]) {
             r.time_s.unwrap_or(f64::NAN)
         );
         if !r.outcome.is_sorted() {
-            println!("      {}", r.outcome);
+            println!("      {}; the part: {}", r.outcome, r.fate);
         }
     }
     let n = rows.len().max(1) as f64;

@@ -6,8 +6,8 @@ use std::sync::OnceLock;
 
 use vgr::cell::positioning::{Positioner, VisionEstimator};
 use vgr::cell::{
-    Calibration, CellConfig, CycleOutcome, Device, Devices, Event, Grade, GripResult, PartRecord,
-    SequenceFrames, SortingCell, Stage, calibrate, measure_grasp_correction,
+    Calibration, CellConfig, CycleOutcome, Device, Devices, Event, Grade, GripResult, PartFate,
+    PartRecord, SequenceFrames, SortingCell, Stage, calibrate, measure_grasp_correction,
     quick_calibration_plan,
 };
 use vgr::hal::ErrorKind;
@@ -76,7 +76,23 @@ fn assert_safe(sim: &SimCell, record: &PartRecord) {
     let pose = sim.encoder_pose();
     assert!(config.envelope.contains(&pose), "{pose:?}");
     assert_eq!(record.safe.arm_pose, Some(config.motion.home));
+    assert!(record.safe.at_home);
     assert_eq!(sim.gripper_opening(), sim.config().gripper.max_opening);
+}
+
+/// The timed-out eye captures of a record, by stage.
+fn eye_drops(record: &PartRecord) -> Vec<Stage> {
+    record
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::FrameDropped {
+                device: Device::EyeCamera,
+                stage,
+            } => Some(*stage),
+            _ => None,
+        })
+        .collect()
 }
 
 #[test]
@@ -97,6 +113,7 @@ fn the_thesis_scenarios_are_sorted_as_the_thesis_sorted_them() {
             record.compactness
         );
         assert_eq!(record.grade, Some(expected), "{}", scenario.name);
+        assert_eq!(record.fate, PartFate::Placed { bin: expected });
         // Ground truth: the part really is in the bin the grade names.
         let bin = match expected {
             Grade::Accept => "accept",
@@ -160,18 +177,7 @@ fn a_dropped_frame_is_retried_and_recorded() {
     };
     let (sim, record) = run(&scenario);
     assert_eq!(record.outcome.grade(), Some(Grade::Accept));
-    let drops: Vec<Stage> = record
-        .events
-        .iter()
-        .filter_map(|e| match e {
-            Event::FrameDropped {
-                device: Device::EyeCamera,
-                stage,
-            } => Some(*stage),
-            _ => None,
-        })
-        .collect();
-    assert_eq!(drops, vec![Stage::Search, Stage::Positioning]);
+    assert_eq!(eye_drops(&record), vec![Stage::Search, Stage::Positioning]);
     assert_safe(&sim, &record);
 }
 
@@ -195,8 +201,36 @@ fn a_camera_that_keeps_timing_out_is_a_typed_fault() {
         record.outcome.hardware(),
         Some((Device::EyeCamera, ErrorKind::Timeout))
     );
-    assert_eq!(record.events.len(), 2, "the two retried drops are recorded");
+    assert_eq!(eye_drops(&record), vec![Stage::Search; 3]);
     assert_safe(&sim, &record);
+}
+
+/// Issue 14, D5: three timeouts in a row (with two retries) were 2 dropped
+/// frames during the search and 3 during positioning. Every timed-out
+/// capture is one dropped frame, wherever it happens.
+#[test]
+fn three_timeouts_in_a_row_are_three_dropped_frames_in_any_stage() {
+    // Capture 1 is the look at home; 2–4 are positioning's first frame and
+    // its two retries.
+    for (dropped, stage) in [
+        (vec![1, 2, 3], Stage::Search),
+        (vec![2, 3, 4], Stage::Positioning),
+    ] {
+        let mut scenario = thesis_scenarios().remove(0);
+        scenario.faults.eye.dropped = dropped;
+        let (sim, record) = run(&scenario);
+        assert!(
+            matches!(record.outcome, CycleOutcome::HardwareFault { stage: s, .. } if s == stage),
+            "{:?}",
+            record.outcome
+        );
+        assert_eq!(
+            record.outcome.hardware(),
+            Some((Device::EyeCamera, ErrorKind::Timeout))
+        );
+        assert_eq!(eye_drops(&record), vec![stage; 3]);
+        assert_safe(&sim, &record);
+    }
 }
 
 #[test]
@@ -275,6 +309,47 @@ fn an_arm_fault_while_placing_opens_the_gripper_and_goes_home() {
         record.successful_attempt().is_some(),
         "it was holding the part"
     );
+    // Issue 14, D4: the recovery let go of the part over the reject bin, and
+    // the record says so, as the simulator's world does.
+    let id = sim.parts()[0].id;
+    assert_eq!(
+        sim.part(id).expect("placed").location,
+        PartLocation::Bin("reject".into())
+    );
+    assert!(
+        matches!(
+            record.fate,
+            PartFate::DroppedInBin {
+                bin: Grade::Reject,
+                ..
+            }
+        ),
+        "{:?}",
+        record.fate
+    );
+    assert_eq!(record.fate.bin(), Some(Grade::Reject));
+    assert_safe(&sim, &record);
+}
+
+/// Issue 14, D8: a transient fault on the recovery's move home left the
+/// arm away from home. Each recovery move is now tried twice.
+#[test]
+fn a_transient_fault_on_the_way_home_is_retried() {
+    let scenario = thesis_scenarios().remove(0);
+    let (dry, dry_record) = run(&scenario);
+    assert!(dry_record.outcome.is_sorted());
+    // The last move of a sorted cycle is the recovery's move home.
+    let mut faulty = scenario.clone();
+    faulty.faults.arm_fault_at_move = Some(dry.moves());
+    let (sim, record) = run(&faulty);
+    assert!(record.outcome.is_sorted(), "{:?}", record.outcome);
+    let problems = record
+        .events
+        .iter()
+        .filter(|e| matches!(e, Event::RecoveryProblem { .. }))
+        .count();
+    assert_eq!(problems, 1, "{:?}", record.events);
+    assert_eq!(sim.moves(), dry.moves() + 1, "the home move was sent again");
     assert_safe(&sim, &record);
 }
 
@@ -340,6 +415,26 @@ fn an_empty_table_is_searched_then_reported_as_no_part() {
             CycleOutcome::NoPart { poses_searched } if poses_searched == 4 * rings * (rings + 1)
         ),
         "{:?}",
+        record.outcome
+    );
+    assert_safe(&sim, &record);
+}
+
+/// Issue 14, D6: with 100,000 search rings an empty table kept the cycle
+/// running. Rings are bounded, and at the bound the walk ends where the
+/// envelope does.
+#[test]
+fn an_empty_table_searched_at_the_ring_bound_still_ends() {
+    let sim = SimCell::new(SimConfig::default(), SEED).expect("default sim");
+    let mut config = CellConfig::default();
+    config.search.rings = vgr::cell::MAX_SEARCH_RINGS;
+    let reachable =
+        vgr::cell::search_poses(&config.motion.home, &config.search, &config.envelope).len();
+    let mut cell = SortingCell::new(config, sim_devices(&sim), calibrations()).expect("valid");
+    let record = cell.sort_one();
+    assert!(
+        matches!(record.outcome, CycleOutcome::NoPart { poses_searched } if poses_searched == reachable),
+        "{:?} (reachable {reachable})",
         record.outcome
     );
     assert_safe(&sim, &record);

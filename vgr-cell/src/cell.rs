@@ -143,6 +143,7 @@ where
             observer,
             record: PartRecord::new(index),
             stage: Stage::Start,
+            holding: false,
         };
         let outcome = match cycle.run() {
             Ok(grade) => CycleOutcome::Sorted { grade },

@@ -178,7 +178,7 @@ pub struct PositioningConfig {
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub gains: Option<GainSchedule>,
     /// Recaptures when the target is not found before positioning ends with
-    /// the part lost. Default 1.
+    /// the part lost, at most [`MAX_LOST_RETRIES`]. Default 1.
     pub lost_retries: usize,
 }
 
@@ -259,8 +259,8 @@ pub struct SearchConfig {
     /// Spacing of the search poses, mm (about half the field of view at the
     /// home height, so neighbouring views overlap). Default 60.
     pub step_mm: f64,
-    /// Number of square rings around home (ring `r` has `8r` poses).
-    /// 0 disables the search. Default 2.
+    /// Number of square rings around home (ring `r` has `8r` poses), at
+    /// most [`MAX_SEARCH_RINGS`]. 0 disables the search. Default 2.
     pub rings: u32,
 }
 
@@ -284,6 +284,29 @@ pub struct BinConfig {
     pub y_mm: f64,
     /// Tool height at which the gripper releases the part, mm.
     pub release_z_mm: f64,
+    /// Half extents of the bin's opening along world x and y, mm: a part
+    /// let go with the tool over it falls in. Only the record uses it, to
+    /// say where a part released during recovery went. Default
+    /// [`DEFAULT_BIN_HALF_SIZE_MM`].
+    #[cfg_attr(feature = "serde", serde(default = "default_bin_half_size"))]
+    pub half_size_mm: [f64; 2],
+}
+
+/// The bins' default opening half extents, mm: the simulator's 120 × 100 mm
+/// bins.
+pub const DEFAULT_BIN_HALF_SIZE_MM: [f64; 2] = [60.0, 50.0];
+
+#[cfg(feature = "serde")]
+fn default_bin_half_size() -> [f64; 2] {
+    DEFAULT_BIN_HALF_SIZE_MM
+}
+
+impl BinConfig {
+    /// True when the world point `(x, y)` lies over the bin's opening.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        (x - self.x_mm).abs() <= self.half_size_mm[0]
+            && (y - self.y_mm).abs() <= self.half_size_mm[1]
+    }
 }
 
 /// The two bins of §8.3. Seen by an operator facing the robot — the side
@@ -305,11 +328,13 @@ impl Default for BinsConfig {
                 x_mm: 0.0,
                 y_mm: -170.0,
                 release_z_mm: 120.0,
+                half_size_mm: DEFAULT_BIN_HALF_SIZE_MM,
             },
             reject: BinConfig {
                 x_mm: 0.0,
                 y_mm: 170.0,
                 release_z_mm: 120.0,
+                half_size_mm: DEFAULT_BIN_HALF_SIZE_MM,
             },
         }
     }
@@ -340,10 +365,12 @@ impl Default for ClassifierConfig {
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct RetryConfig {
     /// Grasp attempts per part: the best grasp, then the next best from a
-    /// fresh image. Default 2 (the issue: "retry once").
+    /// fresh image; `1..=`[`MAX_GRASP_ATTEMPTS`]. Default 2 (the issue:
+    /// "retry once").
     pub grasp_attempts: u32,
     /// How many times a timed-out capture (a dropped frame) is retried before
-    /// the cell reports a camera fault. Default 2.
+    /// the cell reports a camera fault, at most [`MAX_CAPTURE_RETRIES`].
+    /// Default 2.
     pub capture_retries: u32,
 }
 
@@ -353,6 +380,29 @@ impl Default for RetryConfig {
             grasp_attempts: 2,
             capture_retries: 2,
         }
+    }
+}
+
+/// Most search rings (4·20·21 = 1,680 poses): every count the cell loops
+/// over is bounded, so a cycle always ends. The bounds are far above any
+/// useful value and low enough that a cycle at the bound still ends in
+/// minutes of simulated time.
+pub const MAX_SEARCH_RINGS: u32 = 20;
+/// Most recaptures of a lost target.
+pub const MAX_LOST_RETRIES: usize = 10;
+/// Most retries of a timed-out capture.
+pub const MAX_CAPTURE_RETRIES: u32 = 10;
+/// Most grasp attempts per part.
+pub const MAX_GRASP_ATTEMPTS: u32 = 10;
+
+fn at_most<T: PartialOrd + std::fmt::Display>(name: &str, value: T, max: T) -> Result<(), Error> {
+    if value <= max {
+        Ok(())
+    } else {
+        Err(Error::config(
+            name,
+            format!("must be at most {max}, got {value}"),
+        ))
     }
 }
 
@@ -390,7 +440,9 @@ impl CellConfig {
         self.eye_camera
             .validate()
             .map_err(|e| Error::config("eye_camera", e.to_string()))?;
-        positive("side_camera.focal_px", self.side_camera.focal_px)?;
+        self.side_camera
+            .validate()
+            .map_err(|e| Error::config("side_camera", e.to_string()))?;
         let g = &self.gripper;
         positive("gripper.min_opening_mm", g.min_opening_mm)?;
         positive("gripper.max_opening_mm", g.max_opening_mm)?;
@@ -475,6 +527,29 @@ impl CellConfig {
             }
         }
         positive("search.step_mm", self.search.step_mm)?;
+        at_most("search.rings", self.search.rings, MAX_SEARCH_RINGS)?;
+        at_most(
+            "positioning.lost_retries",
+            self.positioning.lost_retries,
+            MAX_LOST_RETRIES,
+        )?;
+        at_most(
+            "retries.capture_retries",
+            self.retries.capture_retries,
+            MAX_CAPTURE_RETRIES,
+        )?;
+        at_most(
+            "retries.grasp_attempts",
+            self.retries.grasp_attempts,
+            MAX_GRASP_ATTEMPTS,
+        )?;
+        for (name, bin) in [
+            ("bins.accept.half_size_mm", self.bins.accept),
+            ("bins.reject.half_size_mm", self.bins.reject),
+        ] {
+            positive(name, bin.half_size_mm[0])?;
+            positive(name, bin.half_size_mm[1])?;
+        }
         self.vision
             .target
             .validate()

@@ -21,9 +21,10 @@ use crate::geometry::{GraspPose, grasp_pose, nearest_equivalent};
 use crate::observer::{CycleObserver, FrameKind};
 use crate::perception::{self, Look, Planned};
 use crate::position::position;
+use crate::positioning::{FrameView, RunObserver};
 use crate::record::{
-    CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartRecord, SafeState, Stage,
-    Station,
+    CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartFate, PartRecord, SafeState,
+    Stage, Station,
 };
 use crate::search::search_poses;
 
@@ -41,6 +42,34 @@ pub(crate) struct Cycle<'c, E, S, A, G> {
     pub(crate) observer: &'c mut dyn CycleObserver,
     pub(crate) record: PartRecord,
     pub(crate) stage: Stage,
+    /// The gripper reported holding the part and has not let go of it.
+    pub(crate) holding: bool,
+}
+
+/// The positioning run's observer inside a cycle: frames to the cycle's
+/// observer, dropped frames into the record.
+struct Recording<'a> {
+    observer: &'a mut dyn CycleObserver,
+    events: &'a mut Vec<Event>,
+}
+
+impl RunObserver for Recording<'_> {
+    fn frame(&mut self, view: FrameView<'_>) {
+        self.observer.frame(
+            FrameKind::Positioning {
+                index: view.index,
+                pose: view.pose,
+            },
+            view.eye,
+        );
+    }
+
+    fn frame_dropped(&mut self, device: Device) {
+        self.events.push(Event::FrameDropped {
+            device,
+            stage: Stage::Positioning,
+        });
+    }
 }
 
 impl<E, S, A, G> Cycle<'_, E, S, A, G>
@@ -73,7 +102,6 @@ where
         self.stage = Stage::Grasping;
         let attempts = self.config.retries.grasp_attempts as usize;
         let mut tried: Vec<GraspPose> = Vec::new();
-        let mut holding = false;
         for attempt in 1..=attempts {
             if attempt > 1 {
                 // A fresh look from the same pose: if the part moved, the new
@@ -122,14 +150,14 @@ where
                 result,
             });
             if matches!(result, GripResult::Holding { .. }) {
-                holding = true;
+                self.holding = true;
                 break;
             }
             self.record.events.push(Event::GraspEmpty { attempt });
             self.open_gripper()?;
             self.move_to(approach, Station::LiftAfterEmptyGrasp)?;
         }
-        if !holding {
+        if !self.holding {
             return Err(CycleOutcome::GraspFailed {
                 attempts: self.record.attempts.len(),
             });
@@ -170,25 +198,12 @@ where
 
     /// The positioning run onto the part, recorded.
     fn position(&mut self) -> Result<(), CycleOutcome> {
-        let observer = &mut *self.observer;
-        let positioned = position(self.devices, self.config, self.calibration, |view| {
-            observer.frame(
-                FrameKind::Positioning {
-                    index: view.index,
-                    pose: view.pose,
-                },
-                view.eye,
-            );
-        });
+        let observer = Recording {
+            observer: &mut *self.observer,
+            events: &mut self.record.events,
+        };
+        let positioned = position(self.devices, self.config, self.calibration, observer);
         self.record.positioning = positioned.trace;
-        for (device, n) in positioned.dropped {
-            for _ in 0..n {
-                self.record.events.push(Event::FrameDropped {
-                    device,
-                    stage: Stage::Positioning,
-                });
-            }
-        }
         if let Some(cause) = positioned.lost_because {
             self.record.events.push(Event::TargetNotMeasured {
                 stage: Stage::Positioning,
@@ -306,6 +321,8 @@ where
             Station::ReleaseHeight,
         )?;
         self.open_gripper()?;
+        self.holding = false;
+        self.record.fate = PartFate::Placed { bin: grade };
         self.snapshot("RELEASED");
         self.move_to(over_bin, Station::LiftFromBin)?;
         Ok(())
@@ -313,47 +330,88 @@ where
 
     /// Opens the gripper and sends the arm home (lifting first), whatever
     /// state the cycle left them in; reports what it achieved.
+    ///
+    /// A part still held is let go where the arm stands (the safe state
+    /// has the gripper open), and the record says where that was
+    /// ([`PartFate`]). Each recovery move that fails is tried once more,
+    /// since a transient fault (a following error, a dropped message) often
+    /// clears; an arm that refuses twice is left where it stopped, and
+    /// [`SafeState::at_home`] says so.
     pub(crate) fn make_safe(&mut self) -> SafeState {
         self.stage = Stage::Recovery;
+        let before = match self.devices.arm.pose() {
+            Ok(p) => Some(p),
+            Err(e) => {
+                self.recovery_problem(Device::Arm, e);
+                None
+            }
+        };
         let gripper_open = match self.devices.gripper.open() {
             Ok(()) => true,
             Err(e) => {
-                self.record.events.push(Event::RecoveryProblem {
-                    cause: Arc::new(Error::hardware(Device::Gripper, e)),
-                });
+                self.recovery_problem(Device::Gripper, e);
                 false
             }
         };
+        if self.holding {
+            self.record.fate = match (gripper_open, before) {
+                (false, _) => PartFate::StillHeld,
+                (true, None) => PartFate::DroppedSomewhere,
+                (true, Some(pose)) => self.dropped_at(pose),
+            };
+            self.holding = !gripper_open;
+        }
         let c = self.config;
         let (home, carry_z, envelope) = (c.motion.home, c.motion.carry_z_mm, c.envelope);
-        match self.devices.arm.pose() {
-            Ok(p) => {
-                // Go up before going across, so nothing is swept off the table.
-                let up = WorldPose::new(p.x, p.y, carry_z.max(p.z), p.theta);
-                let mut moves = Vec::new();
-                if envelope.contains(&up) && (up.z - p.z).abs() > 1e-6 {
-                    moves.push(up);
-                }
-                moves.push(home);
-                for target in moves {
-                    if let Err(e) = self.devices.arm.move_to(target) {
-                        self.record.events.push(Event::RecoveryProblem {
-                            cause: Arc::new(Error::hardware(Device::Arm, e)),
-                        });
-                        break;
+        if let Some(p) = before {
+            // Go up before going across, so nothing is swept off the table.
+            let up = WorldPose::new(p.x, p.y, carry_z.max(p.z), p.theta);
+            let mut moves = Vec::new();
+            if envelope.contains(&up) && (up.z - p.z).abs() > 1e-6 {
+                moves.push(up);
+            }
+            moves.push(home);
+            'moves: for target in moves {
+                for attempt in 1..=2 {
+                    match self.devices.arm.move_to(target) {
+                        Ok(()) => break,
+                        Err(e) => {
+                            self.recovery_problem(Device::Arm, e);
+                            if attempt == 2 {
+                                break 'moves;
+                            }
+                        }
                     }
                 }
             }
-            Err(e) => self.record.events.push(Event::RecoveryProblem {
-                cause: Arc::new(Error::hardware(Device::Arm, e)),
-            }),
         }
         let arm_pose = self.devices.arm.pose().ok();
         SafeState {
             gripper_open,
             arm_pose,
             inside_envelope: arm_pose.is_some_and(|p| envelope.contains(&p)),
+            at_home: arm_pose.is_some_and(|p| {
+                (p.x - home.x).hypot(p.y - home.y).hypot(p.z - home.z) <= 0.5
+                    && (p.theta - home.theta).abs() <= 0.01
+            }),
         }
+    }
+
+    /// Where a part let go with the tool at `pose` went.
+    fn dropped_at(&self, pose: WorldPose) -> PartFate {
+        let bins = &self.config.bins;
+        [(Grade::Accept, bins.accept), (Grade::Reject, bins.reject)]
+            .into_iter()
+            .find(|(_, bin)| bin.contains(pose.x, pose.y))
+            .map_or(PartFate::DroppedAt { pose }, |(bin, _)| {
+                PartFate::DroppedInBin { bin, pose }
+            })
+    }
+
+    fn recovery_problem<D: vgr_hal::Error>(&mut self, device: Device, error: D) {
+        self.record.events.push(Event::RecoveryProblem {
+            cause: Arc::new(Error::hardware(device, error)),
+        });
     }
 
     /// An eye-camera frame for the observer only: a failed capture does

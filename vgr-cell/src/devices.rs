@@ -47,9 +47,11 @@ impl<E, S, A: Arm, G> Devices<E, S, A, G> {
 }
 
 /// Captures a frame, retrying a timed-out capture (a dropped frame) up to
-/// `retries` times and calling `on_dropped` for each one retried; any other
-/// error, or a timeout past the retries, is the device's hardware error.
-/// The positioning loop and the sorting cycle both capture through this.
+/// `retries` times; any other error, or a timeout past the retries, is the
+/// device's hardware error. `on_dropped` is called once for **every**
+/// capture that timed out, the last one included when it ends the
+/// attempt: one rule for the positioning loop and the sorting cycle, which
+/// both capture through this.
 pub(crate) fn capture_retrying<C: Camera>(
     camera: &mut C,
     device: Device,
@@ -60,9 +62,12 @@ pub(crate) fn capture_retrying<C: Camera>(
     loop {
         match camera.capture() {
             Ok(frame) => return Ok(frame),
-            Err(e) if vgr_hal::Error::kind(&e) == ErrorKind::Timeout && dropped < retries => {
-                dropped += 1;
+            Err(e) if vgr_hal::Error::kind(&e) == ErrorKind::Timeout => {
                 on_dropped();
+                if dropped == retries {
+                    return Err(Error::hardware(device, e));
+                }
+                dropped += 1;
             }
             Err(e) => return Err(Error::hardware(device, e)),
         }

@@ -77,7 +77,8 @@ pub use calibration::{
 pub use cell::{Clock, SortingCell};
 pub use classify::{Grade, classify};
 pub use config::{
-    BinConfig, BinsConfig, CellConfig, ClassifierConfig, GraspingConfig, GripperConfig,
+    BinConfig, BinsConfig, CellConfig, ClassifierConfig, DEFAULT_BIN_HALF_SIZE_MM, GraspingConfig,
+    GripperConfig, MAX_CAPTURE_RETRIES, MAX_GRASP_ATTEMPTS, MAX_LOST_RETRIES, MAX_SEARCH_RINGS,
     MotionConfig, PositioningConfig, RetryConfig, SearchConfig, VisionConfig,
 };
 pub use devices::Devices;
@@ -88,8 +89,8 @@ pub use geometry::{
 pub use observer::{CycleObserver, FrameKind, NoObserver, SequenceFrames};
 pub use perception::{Look, compactness_of_mask, look};
 pub use record::{
-    CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartMeasurement, PartRecord,
-    SafeState, Stage, Station,
+    CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartFate, PartMeasurement,
+    PartRecord, SafeState, Stage, Station,
 };
 pub use search::search_poses;
 pub use vgr_servo::Envelope;

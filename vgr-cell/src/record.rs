@@ -373,12 +373,81 @@ pub struct SafeState {
     pub arm_pose: Option<WorldPose>,
     /// That pose lies inside the envelope.
     pub inside_envelope: bool,
+    /// That pose is the home pose (within 0.5 mm and 0.01 rad). The
+    /// recovery retries a failed move once; an arm that still refuses is
+    /// left where it stopped, and this says so.
+    pub at_home: bool,
 }
 
 impl SafeState {
-    /// Gripper open and arm inside the envelope.
+    /// Gripper open and arm inside the envelope: nothing held, nothing
+    /// outside the box the cell may move in. The arm need not be home
+    /// ([`SafeState::at_home`]).
     pub fn is_safe(&self) -> bool {
         self.gripper_open && self.inside_envelope
+    }
+}
+
+/// Where the part ended up, as far as the cell can know from what its
+/// devices reported.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum PartFate {
+    /// The gripper never reported holding it: it is where it was (on the
+    /// table, perhaps pushed by an empty grasp), or was never found.
+    NotPicked,
+    /// Released at the bin's release height, as planned.
+    Placed {
+        /// The bin.
+        bin: Grade,
+    },
+    /// Let go by the recovery after a fault, with the tool over this bin's
+    /// opening: the part fell into it.
+    DroppedInBin {
+        /// The bin under the tool.
+        bin: Grade,
+        /// The tool's pose when the gripper opened.
+        pose: WorldPose,
+    },
+    /// Let go by the recovery after a fault, with the tool over no bin:
+    /// the part fell below this pose (onto the table, or off it).
+    DroppedAt {
+        /// The tool's pose when the gripper opened.
+        pose: WorldPose,
+    },
+    /// Let go by the recovery while the arm did not report its pose.
+    DroppedSomewhere,
+    /// Still in the gripper: it did not acknowledge opening.
+    StillHeld,
+}
+
+impl PartFate {
+    /// The bin the part is in, if it is in one.
+    pub fn bin(&self) -> Option<Grade> {
+        match self {
+            PartFate::Placed { bin } | PartFate::DroppedInBin { bin, .. } => Some(*bin),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for PartFate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PartFate::NotPicked => f.write_str("not picked"),
+            PartFate::Placed { bin } => write!(f, "placed in the {bin} bin"),
+            PartFate::DroppedInBin { bin, .. } => {
+                write!(f, "released over the {bin} bin in recovery")
+            }
+            PartFate::DroppedAt { pose } => write!(
+                f,
+                "released in recovery at ({:.1}, {:.1}, {:.1}) mm, over no bin",
+                pose.x, pose.y, pose.z
+            ),
+            PartFate::DroppedSomewhere => f.write_str("released in recovery, arm pose unknown"),
+            PartFate::StillHeld => f.write_str("still in the gripper"),
+        }
     }
 }
 
@@ -431,6 +500,8 @@ pub struct PartRecord {
     pub attempts: Vec<GraspAttempt>,
     /// Things that happened without ending the cycle, in order.
     pub events: Vec<Event>,
+    /// Where the part ended up.
+    pub fate: PartFate,
     /// The state the cell was left in.
     pub safe: SafeState,
     /// Simulated (or device) time the cycle took, s; `None` without a clock.
@@ -452,10 +523,12 @@ impl PartRecord {
             earlier_plans: Vec::new(),
             attempts: Vec::new(),
             events: Vec::new(),
+            fate: PartFate::NotPicked,
             safe: SafeState {
                 gripper_open: false,
                 arm_pose: None,
                 inside_envelope: false,
+                at_home: false,
             },
             time_s: None,
         }

@@ -19,7 +19,18 @@ pub fn search_poses(
     if !(config.step_mm.is_finite() && config.step_mm > 0.0) {
         return poses;
     }
+    // Every point of ring `r` lies `r·step` from home along x or y; once
+    // that is past the envelope's farthest side in both axes, this ring and
+    // all larger ones lie outside it, so the walk stops (any ring count
+    // costs at most the rings that can reach the envelope).
+    let reach = (envelope.max.x - home.x)
+        .max(home.x - envelope.min.x)
+        .max(envelope.max.y - home.y)
+        .max(home.y - envelope.min.y);
     for r in 1..=i64::from(config.rings) {
+        if r as f64 * config.step_mm > reach {
+            break;
+        }
         for (i, j) in ring(r) {
             let pose = WorldPose::new(
                 home.x + i as f64 * config.step_mm,
@@ -120,5 +131,37 @@ mod tests {
             )
             .is_empty()
         );
+    }
+
+    /// Issue 14, D6: 20,000 rings took 2.8 s to yield the 48 poses inside
+    /// the envelope. Rings past the envelope are not walked.
+    #[test]
+    fn rings_past_the_envelope_are_not_walked() {
+        let home = WorldPose::new(0.0, 0.0, 200.0, 0.0);
+        let envelope = crate::CellConfig::default_envelope();
+        let few = SearchConfig {
+            step_mm: 60.0,
+            rings: 8,
+        };
+        let many = SearchConfig {
+            rings: 20_000,
+            ..few
+        };
+        let all = search_poses(&home, &many, &envelope);
+        assert_eq!(all, search_poses(&home, &few, &envelope));
+        assert!(!all.is_empty());
+        // The walk stopped at the first ring past the envelope: nothing the
+        // envelope allows was left out, checked against a brute-force grid.
+        let reach = 20_i64;
+        let mut inside = 0;
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                let p = WorldPose::new(i as f64 * 60.0, j as f64 * 60.0, 200.0, 0.0);
+                if (i, j) != (0, 0) && envelope.contains(&p) {
+                    inside += 1;
+                }
+            }
+        }
+        assert_eq!(all.len(), inside);
     }
 }

@@ -40,6 +40,34 @@ impl Default for SideCamera {
 }
 
 impl SideCamera {
+    /// Checks that every parameter is finite and the focal length and image
+    /// size are positive.
+    pub fn validate(&self) -> Result<(), KinematicsError> {
+        for (name, value) in [
+            ("focal_px", self.focal_px),
+            ("cx", self.cx),
+            ("cy", self.cy),
+            ("position.x", self.position[0]),
+            ("position.y", self.position[1]),
+            ("position.z", self.position[2]),
+        ] {
+            ensure_finite(name, value)?;
+        }
+        if self.focal_px <= 0.0 {
+            return Err(KinematicsError::InvalidParameter {
+                name: "focal_px",
+                reason: format!("must be positive, got {}", self.focal_px),
+            });
+        }
+        if self.width == 0 || self.height == 0 {
+            return Err(KinematicsError::InvalidParameter {
+                name: "image size",
+                reason: format!("must be non-zero, got {}×{}", self.width, self.height),
+            });
+        }
+        Ok(())
+    }
+
     /// Projects a world point (mm) to `(u, v)`, px.
     pub fn project(&self, point: &Point3<f64>) -> Result<(f64, f64), KinematicsError> {
         for (name, value) in [

@@ -74,7 +74,7 @@ pub struct ServoConfig {
     /// turns to the grasp angle afterwards (§8.1.1); a round part has no angle.
     pub control_theta: bool,
     /// Servo iterations allowed (moves, including the computed move) before
-    /// the run ends `NotConverged`.
+    /// the run ends `NotConverged`; `1..=`[`MAX_ITERATIONS`].
     pub max_iterations: usize,
     /// Largest translation of one servo step, mm; longer commands are
     /// shortened along their direction.
@@ -84,12 +84,16 @@ pub struct ServoConfig {
     /// Largest translation of the computed-kinematics move, mm.
     pub max_computed_move_mm: f64,
     /// The run ends `Diverging` after the RMS error grew this many
-    /// consecutive steps.
+    /// consecutive steps; `1..=`[`MAX_ITERATIONS`].
     pub diverging_after: usize,
     /// No commanded pose may leave this box; such a command ends the run
     /// `Unsafe` and is not sent.
     pub envelope: Envelope,
 }
+
+/// Most servo iterations a run may be allowed: a run always ends (the
+/// thesis converged in under 10; at the thesis' 1.5 Hz this is 11 minutes).
+pub const MAX_ITERATIONS: usize = 1000;
 
 impl Default for ServoConfig {
     fn default() -> Self {
@@ -125,17 +129,16 @@ impl ServoConfig {
                 });
             }
         }
-        if self.max_iterations == 0 {
-            return Err(ServoError::InvalidConfig {
-                name: "max_iterations",
-                reason: "must be at least 1".into(),
-            });
-        }
-        if self.diverging_after == 0 {
-            return Err(ServoError::InvalidConfig {
-                name: "diverging_after",
-                reason: "must be at least 1".into(),
-            });
+        for (name, value) in [
+            ("max_iterations", self.max_iterations),
+            ("diverging_after", self.diverging_after),
+        ] {
+            if !(1..=MAX_ITERATIONS).contains(&value) {
+                return Err(ServoError::InvalidConfig {
+                    name,
+                    reason: format!("must be in 1..={MAX_ITERATIONS}, got {value}"),
+                });
+            }
         }
         self.envelope.validate()
     }
@@ -166,5 +169,32 @@ pub(crate) fn limit_offset(offset: WorldOffset, max_mm: f64, max_rad: f64) -> (W
         )
     } else {
         (offset, false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 14, D6: an unbounded iteration count let a run go on for ever.
+    #[test]
+    fn iteration_counts_are_bounded() {
+        for (max_iterations, diverging_after) in [(usize::MAX, 3), (30, usize::MAX), (0, 3)] {
+            let config = ServoConfig {
+                max_iterations,
+                diverging_after,
+                ..ServoConfig::default()
+            };
+            assert!(
+                matches!(config.validate(), Err(ServoError::InvalidConfig { .. })),
+                "{max_iterations} {diverging_after}"
+            );
+        }
+        let at_bound = ServoConfig {
+            max_iterations: MAX_ITERATIONS,
+            diverging_after: MAX_ITERATIONS,
+            ..ServoConfig::default()
+        };
+        assert!(at_bound.validate().is_ok());
     }
 }

@@ -22,7 +22,7 @@ mod jacobian;
 mod pd;
 mod positioner;
 
-pub use config::{Envelope, ServoConfig};
+pub use config::{Envelope, MAX_ITERATIONS, ServoConfig};
 pub use error::ServoError;
 pub use gains::{GainSchedule, Gains, THESIS_GAIN_SCALE};
 pub use jacobian::{ConstantJacobian, FeatureJacobian};

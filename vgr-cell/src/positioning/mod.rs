@@ -14,4 +14,4 @@ mod estimate;
 mod run;
 
 pub use estimate::{StateEstimator, VisionEstimator};
-pub use run::{CycleTime, FrameView, Positioner, PositioningRun};
+pub use run::{CycleTime, FrameView, Positioner, PositioningRun, RunObserver};

@@ -74,6 +74,29 @@ pub struct FrameView<'a> {
     pub state: Option<ImageState>,
 }
 
+/// What a positioning run reports while it runs
+/// ([`Positioner::run_with_observer`]): each iteration's frames, and each
+/// dropped frame (a capture that timed out).
+pub trait RunObserver {
+    /// The frames of one iteration.
+    fn frame(&mut self, view: FrameView<'_>);
+
+    /// A capture of `device` timed out (it was retried, or was the last
+    /// allowed and ended the run).
+    fn frame_dropped(&mut self, device: Device) {
+        let _ = device;
+    }
+}
+
+/// A closure over the frames alone, as a [`RunObserver`].
+struct FramesOnly<F>(F);
+
+impl<F: FnMut(FrameView<'_>)> RunObserver for FramesOnly<F> {
+    fn frame(&mut self, view: FrameView<'_>) {
+        (self.0)(view)
+    }
+}
+
 /// The record of one positioning run.
 #[derive(Debug)]
 pub struct PositioningRun {
@@ -258,17 +281,25 @@ impl Positioner {
         &self,
         devices: &mut Devices<E, S, A, G>,
     ) -> Result<(Frame, Frame, Result<ImageState, VisionError>), Error> {
+        self.measure_observed(devices, &mut FramesOnly(|_: FrameView<'_>| {}))
+    }
+
+    fn measure_observed<E: Camera, S: Camera, A, G>(
+        &self,
+        devices: &mut Devices<E, S, A, G>,
+        observer: &mut impl RunObserver,
+    ) -> Result<(Frame, Frame, Result<ImageState, VisionError>), Error> {
         let eye = capture_retrying(
             &mut devices.eye,
             Device::EyeCamera,
             self.capture_retries,
-            || {},
+            || observer.frame_dropped(Device::EyeCamera),
         )?;
         let side = capture_retrying(
             &mut devices.side,
             Device::SideCamera,
             self.capture_retries,
-            || {},
+            || observer.frame_dropped(Device::SideCamera),
         )?;
         let state = self.estimator.estimate(&eye.image, &side.image);
         Ok((eye, side, state))
@@ -288,12 +319,23 @@ impl Positioner {
         self.run_observed(devices, desired, |_| {})
     }
 
-    /// [`Positioner::run`], calling `observer` with each iteration's frames.
+    /// [`Positioner::run`], calling `on_frame` with each iteration's frames.
     pub fn run_observed<E: Camera, S: Camera, A: Arm, G>(
         &self,
         devices: &mut Devices<E, S, A, G>,
         desired: &ImageState,
-        mut observer: impl FnMut(FrameView<'_>),
+        on_frame: impl FnMut(FrameView<'_>),
+    ) -> Result<PositioningRun, Error> {
+        self.run_with_observer(devices, desired, FramesOnly(on_frame))
+    }
+
+    /// [`Positioner::run`], telling `observer` each iteration's frames and
+    /// each dropped frame.
+    pub fn run_with_observer<E: Camera, S: Camera, A: Arm, G>(
+        &self,
+        devices: &mut Devices<E, S, A, G>,
+        desired: &ImageState,
+        mut observer: impl RunObserver,
     ) -> Result<PositioningRun, Error> {
         let servo = PdServo::new(self.geometry, self.gains, self.config)?;
         let mut positioner = HybridPositioner::new(self.strategy, servo, *desired);
@@ -329,7 +371,7 @@ impl Positioner {
             let pose = devices.pose()?;
             let mut attempt = 0;
             let state = loop {
-                let (eye, side, state) = self.measure(devices)?;
+                let (eye, side, state) = self.measure_observed(devices, &mut observer)?;
                 match eye.timestamp {
                     Some(stamp) => {
                         let start = *clock_start.get_or_insert(stamp);
@@ -337,7 +379,7 @@ impl Positioner {
                     }
                     None => time += self.cycle.capture_s + self.cycle.process_s,
                 }
-                observer(FrameView {
+                observer.frame(FrameView {
                     index: positioner.trace().records.len(),
                     pose,
                     eye: &eye.image,

@@ -31,7 +31,15 @@ pub fn px_per_mm_at_plane(
             "the plane z = {plane_z} mm is not in front of the eye camera (depth {depth} mm)"
         )));
     }
-    Ok(camera.focal_px / depth)
+    let scale = camera.focal_px / depth;
+    // A focal length that validates (tiny, but positive) can still give a
+    // scale that rounds to 0, which every later division would turn into ∞.
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(Error::Geometry(format!(
+            "the eye camera's scale on z = {plane_z} mm is {scale} px/mm"
+        )));
+    }
+    Ok(scale)
 }
 
 /// Height of the part's top face above the table, from the side camera's
@@ -49,9 +57,20 @@ pub fn part_top_height(
     if !w_px.is_finite() {
         return Err(Error::Geometry(format!("w = {w_px} px is not finite")));
     }
+    if !tool.is_finite() {
+        return Err(Error::Geometry(format!(
+            "the tool pose {tool:?} is not finite"
+        )));
+    }
     let depth = eye.position_in_world(tool).x - side.position[0];
     let scale = side.px_per_mm_at_depth(depth)?;
-    Ok(tool.z - w_px / scale)
+    let height = tool.z - w_px / scale;
+    if !height.is_finite() {
+        return Err(Error::Geometry(format!(
+            "the part top height overflows ({height} mm from w = {w_px} px)"
+        )));
+    }
+    Ok(height)
 }
 
 /// Where and how the arm executes an image grasp.

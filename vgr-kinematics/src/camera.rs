@@ -210,7 +210,17 @@ impl PinholeCamera {
         if t <= 0.0 {
             return Err(KinematicsError::BehindCamera { depth: t });
         }
-        Ok(origin + ray * t)
+        let point = origin + ray * t;
+        // A degenerate camera (zero focal length) or extreme inputs give a
+        // NaN or infinite ray: an error, not a NaN point.
+        for (name, value) in [
+            ("point.x", point.x),
+            ("point.y", point.y),
+            ("point.z", point.z),
+        ] {
+            ensure_finite(name, value)?;
+        }
+        Ok(point)
     }
 
     /// True when `(u, v)` lies inside the image.

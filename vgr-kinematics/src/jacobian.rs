@@ -180,7 +180,8 @@ impl ServoGeometry {
         if depth <= 1e-6 {
             return Err(KinematicsError::BehindCamera { depth });
         }
-        Ok(depth)
+        // A finite but huge w overflows the depth.
+        ensure_finite("depth", depth)
     }
 }
 

@@ -83,6 +83,10 @@ impl SideCamera {
         }
         let u = self.cx - self.focal_px * (point.y - self.position[1]) / depth;
         let v = self.cy - self.focal_px * (point.z - self.position[2]) / depth;
+        // The fields are public and unchecked here (see `validate`): a NaN
+        // focal length or an overflow gives an error, not NaN pixels.
+        ensure_finite("u", u)?;
+        ensure_finite("v", v)?;
         Ok((u, v))
     }
 
@@ -93,7 +97,14 @@ impl SideCamera {
         if depth <= 1e-9 {
             return Err(KinematicsError::BehindCamera { depth });
         }
-        Ok(self.focal_px / depth)
+        let scale = self.focal_px / depth;
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(KinematicsError::InvalidParameter {
+                name: "focal_px",
+                reason: format!("gives a scale of {scale} px/mm at depth {depth} mm"),
+            });
+        }
+        Ok(scale)
     }
 }
 

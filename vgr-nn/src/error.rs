@@ -32,6 +32,17 @@ pub enum NnError {
         /// The value.
         value: f64,
     },
+    /// A normalisation scale with no finite reciprocal (zero or
+    /// subnormal): the output map divides by it.
+    #[error("{what}: scale[{index}] = {value} has no finite reciprocal")]
+    DegenerateScale {
+        /// Which normalisation.
+        what: &'static str,
+        /// Position of the offending scale.
+        index: usize,
+        /// The scale.
+        value: f64,
+    },
     /// The dataset has no samples.
     #[error("the dataset is empty")]
     EmptyDataset,

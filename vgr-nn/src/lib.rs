@@ -23,7 +23,7 @@ mod train;
 
 pub use dataset::Dataset;
 pub use error::NnError;
-pub use mlp::{Mlp, Normalization, Scratch, sigmoid};
+pub use mlp::{MAX_PARAMETERS, Mlp, Normalization, Scratch, sigmoid};
 pub use train::{DeltaBarDelta, TrainConfig, TrainMode, TrainReport};
 
 // The README's examples run as doctests, so the README stays true.

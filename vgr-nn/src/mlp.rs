@@ -73,6 +73,18 @@ impl Normalization {
         for row in rows.chunks_exact(width) {
             mean.iter_mut().zip(row).for_each(|(m, &x)| *m += x / n);
         }
+        if mean.iter().any(|m| !m.is_finite()) {
+            // Summing x/n overflows to ∞ for a dozen values near f64::MAX;
+            // a running mean, m += x/k − m/k, cannot (each term is at most
+            // |x|/k). Only then, so ordinary data keep their exact sums.
+            mean.fill(0.0);
+            for (k, row) in rows.chunks_exact(width).enumerate() {
+                let k = (k + 1) as f64;
+                mean.iter_mut()
+                    .zip(row)
+                    .for_each(|(m, &x)| *m += x / k - *m / k);
+            }
+        }
         let mut var = vec![0.0; width];
         for row in rows.chunks_exact(width) {
             for ((v, &x), &m) in var.iter_mut().zip(row).zip(&mean) {
@@ -127,11 +139,13 @@ impl Normalization {
         ensure_len(what, width, self.scale.len())?;
         ensure_all_finite(what, &self.offset)?;
         ensure_all_finite(what, &self.scale)?;
-        if let Some(index) = self.scale.iter().position(|&s| s == 0.0) {
-            return Err(NnError::NotFinite {
+        // `invert` divides by the scale: a zero or subnormal one would turn
+        // every output infinite.
+        if let Some(index) = self.scale.iter().position(|&s| !(1.0 / s).is_finite()) {
+            return Err(NnError::DegenerateScale {
                 what,
                 index,
-                value: 0.0,
+                value: self.scale[index],
             });
         }
         Ok(())
@@ -221,6 +235,33 @@ pub struct Scratch {
     pub(crate) deltas: Vec<f64>,
 }
 
+/// Most parameters a network may have (2²⁸, 2 GiB of weights).
+pub const MAX_PARAMETERS: usize = 1 << 28;
+
+/// The number of weights and biases of a network with layer sizes `sizes`,
+/// checked: at least two layers, none empty, at most [`MAX_PARAMETERS`].
+fn parameter_count(sizes: &[usize]) -> Result<usize, NnError> {
+    let invalid = |reason| NnError::InvalidLayers {
+        sizes: sizes.to_vec(),
+        reason,
+    };
+    if sizes.len() < 2 {
+        return Err(invalid("need at least an input and an output layer"));
+    }
+    if sizes.contains(&0) {
+        return Err(invalid("every layer needs at least one node"));
+    }
+    sizes
+        .windows(2)
+        .try_fold(0usize, |acc, w| {
+            w[0].checked_add(1)
+                .and_then(|fan_in| fan_in.checked_mul(w[1]))
+                .and_then(|n| acc.checked_add(n))
+        })
+        .filter(|&n| n <= MAX_PARAMETERS)
+        .ok_or_else(|| invalid("too many parameters"))
+}
+
 /// The logistic sigmoid Θ(ψ) = 1 / (1 + e^−ψ) (Eq. 40).
 #[inline]
 pub fn sigmoid(x: f64) -> f64 {
@@ -233,30 +274,7 @@ impl Mlp {
     /// `[−1, 1]` by a ChaCha8 generator seeded with `seed`, and identity
     /// normalisation (training sets it from the data).
     pub fn new(sizes: &[usize], seed: u64) -> Result<Self, NnError> {
-        if sizes.len() < 2 {
-            return Err(NnError::InvalidLayers {
-                sizes: sizes.to_vec(),
-                reason: "need at least an input and an output layer",
-            });
-        }
-        if sizes.contains(&0) {
-            return Err(NnError::InvalidLayers {
-                sizes: sizes.to_vec(),
-                reason: "every layer needs at least one node",
-            });
-        }
-        let count = sizes
-            .windows(2)
-            .try_fold(0usize, |acc, w| {
-                w[0].checked_add(1)
-                    .and_then(|fan_in| fan_in.checked_mul(w[1]))
-                    .and_then(|n| acc.checked_add(n))
-            })
-            .filter(|&n| n <= 1 << 28)
-            .ok_or_else(|| NnError::InvalidLayers {
-                sizes: sizes.to_vec(),
-                reason: "too many parameters",
-            })?;
+        let count = parameter_count(sizes)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let params = (0..count).map(|_| rng.random_range(-1.0..=1.0)).collect();
         Ok(Self {
@@ -314,8 +332,13 @@ impl Mlp {
 
     /// Checks the invariants a deserialised model might break.
     pub fn validate(&self) -> Result<(), NnError> {
-        let fresh = Self::new(&self.sizes, 0)?;
-        ensure_len("parameters", fresh.params.len(), self.params.len())?;
+        // Counted, not built: building a network to count its parameters
+        // cost a 112-byte file claiming [16383, 16384] 2 GiB and seconds.
+        ensure_len(
+            "parameters",
+            parameter_count(&self.sizes)?,
+            self.params.len(),
+        )?;
         ensure_all_finite("parameters", &self.params)?;
         self.input_norm
             .validate(self.input_width(), "input normalization")?;
@@ -360,7 +383,9 @@ impl Mlp {
         self.propagate(&mut ws.activations);
         let last = total - self.output_width();
         self.output_norm.invert(&ws.activations[last..], output);
-        Ok(())
+        // Finite inputs can still overflow in the layers (inputs near
+        // f64::MAX): an error, not an infinite output.
+        ensure_all_finite("output", output)
     }
 
     /// Runs the layers on `activations` whose first `sizes[0]` entries hold

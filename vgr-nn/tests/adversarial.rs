@@ -82,3 +82,88 @@ fn normalisation_of_data_near_the_float_limit_stays_invertible() {
         assert!(y.iter().all(|v| v.is_finite()), "{y:?}");
     }
 }
+
+/// Issue 14, D9: a 112-byte model file claiming sizes [16383, 16384] cost
+/// 2 GiB and seconds before it was refused, because validation built the
+/// network to count its parameters. The count is now arithmetic: the file is
+/// refused for its parameter count before anything is allocated.
+#[cfg(feature = "serde")]
+#[test]
+fn a_model_file_claiming_a_huge_network_is_refused_without_building_it() {
+    let text = r#"{"sizes":[16383,16384],"params":[],"input_norm":{"offset":[],"scale":[]},"output_norm":{"offset":[],"scale":[]}}"#;
+    assert!(text.len() < 130);
+    let err = serde_json::from_str::<Mlp>(text).expect_err("refused");
+    let message = err.to_string();
+    assert!(
+        message.contains("parameters") && message.contains("268435456"),
+        "{message}"
+    );
+    // Beyond the bound it is refused as too many parameters.
+    let text = r#"{"sizes":[65536,65536],"params":[],"input_norm":{"offset":[],"scale":[]},"output_norm":{"offset":[],"scale":[]}}"#;
+    let message = serde_json::from_str::<Mlp>(text)
+        .expect_err("refused")
+        .to_string();
+    assert!(message.contains("too many parameters"), "{message}");
+}
+
+/// Issue 14, D11: `forward` checked its inputs but not its outputs, so
+/// finite inputs near f64::MAX gave `Ok([-inf])`.
+#[test]
+fn finite_inputs_that_overflow_are_an_error_not_an_infinite_output() {
+    let net = Mlp::new(&[3, 1], 1).expect("valid sizes");
+    let result = net.forward(&[f64::MAX; 3]);
+    assert!(
+        matches!(
+            result,
+            Err(vgr_nn::NnError::NotFinite { what: "output", .. })
+        ),
+        "{result:?}"
+    );
+    // Ordinary inputs still work.
+    assert!(
+        net.forward(&[1.0, 2.0, 3.0])
+            .is_ok_and(|y| y[0].is_finite())
+    );
+}
+
+/// Issue 14, D11: `standard` gave an infinite offset for a dozen values near
+/// f64::MAX (the mean's sum overflowed); `set_normalization` took a scale of
+/// 5e-324, after which `forward` returned −∞.
+#[test]
+fn normalisations_stay_finite_and_degenerate_scales_are_refused() {
+    let n = vgr_nn::Normalization::standard(&[f64::MAX; 12], 1).expect("finite data");
+    assert!(n.offset[0].is_finite() && n.scale[0].is_finite(), "{n:?}");
+    assert!((n.offset[0] / f64::MAX - 1.0).abs() < 1e-12, "{n:?}");
+    // Mixed signs at the extremes: mean 0.
+    let mixed: Vec<f64> = (0..12)
+        .map(|i| if i % 2 == 0 { f64::MAX } else { -f64::MAX })
+        .collect();
+    let n = vgr_nn::Normalization::standard(&mixed, 1).expect("finite data");
+    assert!(
+        n.offset[0].abs() < 1e300 && n.scale[0].is_finite() && n.scale[0] > 0.0,
+        "{n:?}"
+    );
+    // Ordinary data: the exact mean.
+    let n = vgr_nn::Normalization::standard(&[1.0, 2.0, 3.0, 6.0], 1).expect("finite data");
+    assert_eq!(n.offset[0], 3.0);
+
+    let mut net = Mlp::new(&[3, 1], 1).expect("valid sizes");
+    for tiny in [5e-324, 0.0, -1e-310] {
+        let output = vgr_nn::Normalization {
+            offset: vec![0.0],
+            scale: vec![tiny],
+        };
+        let result = net.set_normalization(vgr_nn::Normalization::identity(3), output);
+        assert!(
+            matches!(
+                result,
+                Err(vgr_nn::NnError::DegenerateScale { index: 0, .. })
+            ),
+            "{tiny}: {result:?}"
+        );
+    }
+    assert!(
+        net.forward(&[0.1, 0.2, 0.3])
+            .is_ok_and(|y| y[0].is_finite())
+    );
+}

@@ -76,9 +76,18 @@ impl ConstantJacobian {
         if determinant.abs() <= 1e-12 * scale.powi(4) {
             return Err(KinematicsError::Singular { determinant });
         }
-        let inverse = j
-            .try_inverse()
-            .ok_or(KinematicsError::Singular { determinant })?;
+        let finite = |m: &Matrix4<f64>| m.iter().all(|x| x.is_finite());
+        let inverse = match j.try_inverse() {
+            Some(inverse) if finite(&inverse) => inverse,
+            // Entries near the float limits over- or underflow the
+            // determinant (5.7e-78·I gives an infinite inverse): invert J
+            // scaled to unit size, then undo the scale.
+            _ => (j / scale)
+                .try_inverse()
+                .map(|inverse| inverse / scale)
+                .filter(finite)
+                .ok_or(KinematicsError::Singular { determinant })?,
+        };
         Ok(Self { inverse })
     }
 

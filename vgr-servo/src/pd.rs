@@ -77,7 +77,14 @@ impl FeatureError {
 /// Folds an angle into `[−π/2, π/2)`.
 fn fold_half_turn(angle: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, PI};
-    (angle + FRAC_PI_2).rem_euclid(PI) - FRAC_PI_2
+    let folded = (angle + FRAC_PI_2).rem_euclid(PI) - FRAC_PI_2;
+    // rem_euclid can return a value that rounds to π itself (θ just below
+    // −π/2), which lands on +π/2, outside the half-open range.
+    if folded >= FRAC_PI_2 {
+        folded - PI
+    } else {
+        folded
+    }
 }
 
 /// What one PD step decided.

@@ -147,8 +147,9 @@ pub fn polygon_angle_from_moments(
                 continue;
             }
             let (dx, dy) = (f64::from(x) - cx, f64::from(y) - cy);
-            let r2 = dx * dx + dy * dy;
-            let (r, phi) = (r2.sqrt() / r_max, dy.atan2(dx));
+            // hypot, not √(dx² + dy²): a centroid far off (the fields are
+            // public) squares to ∞ and the angle to NaN.
+            let (r, phi) = (dx.hypot(dy) / r_max, dy.atan2(dx));
             let rn = r.powf(n);
             re += rn * (n * phi).cos();
             im += rn * (n * phi).sin();
@@ -156,9 +157,15 @@ pub fn polygon_angle_from_moments(
         }
     }
     // |Cₙ| relative to Σ rⁿ: about 0.1–0.3 for polygons, ≲ 0.01 for a disc.
-    if norm <= 0.0 || re.hypot(im) < 0.02 * norm {
+    if !(norm > 0.0 && norm.is_finite() && re.hypot(im) >= 0.02 * norm) {
         return Err(VisionError::NoOrientation { sides });
     }
     let vertex = im.atan2(re) / n;
-    Ok((vertex - PI / n).rem_euclid(2.0 * PI / n))
+    let period = 2.0 * PI / n;
+    let angle = (vertex - PI / n).rem_euclid(period);
+    if !angle.is_finite() {
+        return Err(VisionError::NoOrientation { sides });
+    }
+    // rem_euclid can round up to the period itself: that is angle 0.
+    Ok(if angle >= period { 0.0 } else { angle })
 }

@@ -34,6 +34,8 @@ pub use vgr_types as types;
 pub use vgr_vision as vision;
 
 #[cfg(feature = "sim")]
+pub mod campaign;
+#[cfg(feature = "sim")]
 pub mod scenarios;
 
 // The README's examples run as doctests, so the README stays true.

@@ -5,7 +5,10 @@ use vgr_sim::{
     Faults, LibraryPart, PartClass, PartPose, SimArm, SimCamera, SimCell, SimError, SimGripper,
 };
 
-use vgr_cell::{Devices, Grade, PartRecord};
+use vgr_cell::{
+    Calibration, CalibrationPlan, CellConfig, Devices, Grade, PartRecord, calibrate,
+    quick_calibration_plan,
+};
 
 /// One part presented to the cell.
 #[derive(Debug, Clone, PartialEq)]
@@ -142,6 +145,36 @@ pub fn sim_devices(sim: &SimCell) -> Devices<SimCamera, SimCamera, SimArm, SimGr
         arm: sim.arm(),
         gripper: sim.gripper(),
     }
+}
+
+/// A smaller calibration plan than [`quick_calibration_plan`], for tests
+/// and quick runs: a 5 × 3 × 3 grid, 150 + 75 two-box samples, at most
+/// 4,000 training epochs.
+pub fn small_calibration_plan() -> CalibrationPlan {
+    let mut plan = quick_calibration_plan();
+    plan.grid.points = [5, 3, 3];
+    plan.two_box.upper.count = 150;
+    plan.two_box.lower.count = 75;
+    plan.neural.train.max_epochs = 4000;
+    plan
+}
+
+/// Fits the cell's calibration with `plan` on a fresh simulated cell (the
+/// default simulator, seeded with `seed`), on a good cup at (40, 0) mm.
+pub fn calibrate_on_fresh_sim(
+    seed: u64,
+    config: &CellConfig,
+    plan: &CalibrationPlan,
+) -> Result<Calibration, vgr_cell::Error> {
+    let refused = |e: SimError| vgr_cell::Error::InvalidConfig {
+        name: "simulator".into(),
+        reason: e.to_string(),
+    };
+    let sim = SimCell::new(vgr_sim::SimConfig::default(), seed).map_err(refused)?;
+    sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))
+        .map_err(refused)?;
+    let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
+    Ok(calibrate(&mut rig, config, plan)?.calibration)
 }
 
 #[cfg(test)]

@@ -125,7 +125,9 @@ fn a_tiny_but_regular_interaction_matrix_has_its_finite_inverse() {
 #[test]
 fn a_far_off_centroid_gives_a_finite_angle_or_an_error() {
     let image = vgr::image::GrayImage::from_fn(60, 60, |x, y| {
-        let inside = (10..50).contains(&x) && (10..50).contains(&y);
+        // Rows on both sides of the centroid's y = 1.5, so the angles of the
+        // far-off pixels flip between +π and −π.
+        let inside = x < 40 && y < 40;
         vgr::image::Luma([if inside { 255 } else { 0 }])
     });
     let mut labelling = vgr::vision::label_blobs(&image);

@@ -7,11 +7,13 @@ use std::sync::OnceLock;
 use vgr::cell::positioning::{Positioner, VisionEstimator};
 use vgr::cell::{
     Calibration, CellConfig, CycleOutcome, Device, Devices, Event, Grade, GripResult, PartFate,
-    PartRecord, SequenceFrames, SortingCell, Stage, calibrate, measure_grasp_correction,
-    quick_calibration_plan,
+    PartRecord, SequenceFrames, SortingCell, Stage, measure_grasp_correction,
 };
 use vgr::hal::ErrorKind;
-use vgr::scenarios::{Scenario, approach_move, sim_devices, thesis_scenarios};
+use vgr::scenarios::{
+    Scenario, approach_move, calibrate_on_fresh_sim, sim_devices, small_calibration_plan,
+    thesis_scenarios,
+};
 use vgr::sim::{
     Faults, LibraryPart, Nudge, PartLocation, PartPose, SimArm, SimCamera, SimCell, SimConfig,
     SimGripper,
@@ -26,18 +28,8 @@ fn calibrations() -> Calibration {
     static CALIBRATIONS: OnceLock<Calibration> = OnceLock::new();
     CALIBRATIONS
         .get_or_init(|| {
-            let sim = SimCell::new(SimConfig::default(), SEED).expect("default sim");
-            sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))
-                .expect("calibration cup fits");
-            let mut plan = quick_calibration_plan();
-            plan.grid.points = [5, 3, 3];
-            plan.two_box.upper.count = 150;
-            plan.two_box.lower.count = 75;
-            plan.neural.train.max_epochs = 4000;
-            let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
-            calibrate(&mut rig, &CellConfig::default(), &plan)
+            calibrate_on_fresh_sim(SEED, &CellConfig::default(), &small_calibration_plan())
                 .expect("calibration converges")
-                .calibration
         })
         .clone()
 }
@@ -277,6 +269,15 @@ fn an_arm_fault_during_positioning_ends_the_cycle_safely() {
         record.outcome.hardware(),
         Some((Device::Arm, ErrorKind::Fault))
     );
+    // The iterations up to the fault are kept: the first measurement and
+    // the computed move it commanded, which faulted.
+    let trace = record
+        .positioning
+        .as_ref()
+        .expect("the interrupted run's trace is kept");
+    assert!(trace.outcome.is_none(), "{:?}", trace.outcome);
+    assert_eq!(trace.records.len(), 1);
+    assert!(trace.records[0].commanded.is_some());
     assert_safe(&sim, &record);
 }
 

@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 use vgr_hal::{Arm, Camera, Error as _, ErrorKind, Frame, GripOutcome, Gripper};
 use vgr_kinematics::WorldPose;
+use vgr_servo::RunTrace;
 
 use crate::calibration::Calibration;
 use crate::classify::{Grade, classify};
@@ -47,10 +48,12 @@ pub(crate) struct Cycle<'c, E, S, A, G> {
 }
 
 /// The positioning run's observer inside a cycle: frames to the cycle's
-/// observer, dropped frames into the record.
+/// observer, dropped frames and the trace of an interrupted run into the
+/// record.
 struct Recording<'a> {
     observer: &'a mut dyn CycleObserver,
     events: &'a mut Vec<Event>,
+    trace: &'a mut Option<RunTrace>,
 }
 
 impl RunObserver for Recording<'_> {
@@ -69,6 +72,10 @@ impl RunObserver for Recording<'_> {
             device,
             stage: Stage::Positioning,
         });
+    }
+
+    fn interrupted(&mut self, trace: RunTrace) {
+        *self.trace = Some(trace);
     }
 }
 
@@ -201,9 +208,12 @@ where
         let observer = Recording {
             observer: &mut *self.observer,
             events: &mut self.record.events,
+            trace: &mut self.record.positioning,
         };
         let positioned = position(self.devices, self.config, self.calibration, observer);
-        self.record.positioning = positioned.trace;
+        if positioned.trace.is_some() {
+            self.record.positioning = positioned.trace;
+        }
         if let Some(cause) = positioned.lost_because {
             self.record.events.push(Event::TargetNotMeasured {
                 stage: Stage::Positioning,

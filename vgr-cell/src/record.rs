@@ -423,6 +423,20 @@ pub enum PartFate {
 }
 
 impl PartFate {
+    /// A short label for tables: `not-picked`, `placed:accept`,
+    /// `dropped-in-bin:reject`, `dropped-at`, `dropped-somewhere`,
+    /// `still-held`.
+    pub fn label(&self) -> String {
+        match self {
+            PartFate::NotPicked => "not-picked".into(),
+            PartFate::Placed { bin } => format!("placed:{bin}"),
+            PartFate::DroppedInBin { bin, .. } => format!("dropped-in-bin:{bin}"),
+            PartFate::DroppedAt { .. } => "dropped-at".into(),
+            PartFate::DroppedSomewhere => "dropped-somewhere".into(),
+            PartFate::StillHeld => "still-held".into(),
+        }
+    }
+
     /// The bin the part is in, if it is in one.
     pub fn bin(&self) -> Option<Grade> {
         match self {
@@ -485,7 +499,8 @@ pub struct PartRecord {
     /// Search poses visited after the home view.
     pub search_poses: usize,
     /// The positioning run: every iteration with phase, poses, image state,
-    /// error and time.
+    /// error and time (for a run a device error ended, the iterations up
+    /// to it, with no outcome).
     pub positioning: Option<vgr_servo::RunTrace>,
     /// The measurements at the grasp height.
     pub measurement: Option<PartMeasurement>,

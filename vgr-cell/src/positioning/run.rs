@@ -6,8 +6,8 @@ use image::GrayImage;
 use vgr_hal::{Arm, Camera, Frame, WorldPose};
 use vgr_kinematics::{ImageState, ServoGeometry};
 use vgr_servo::{
-    GainSchedule, HybridPositioner, Measurement, NextStep, PdServo, PositioningOutcome, RunTrace,
-    ServoConfig, SideDepthScaling, Strategy,
+    FeatureJacobian, GainSchedule, HybridPositioner, Measurement, NextStep, PdServo,
+    PositioningOutcome, RunTrace, ServoConfig, SideDepthScaling, Strategy,
 };
 use vgr_vision::VisionError;
 
@@ -86,6 +86,13 @@ pub trait RunObserver {
     fn frame_dropped(&mut self, device: Device) {
         let _ = device;
     }
+
+    /// The run ended with an error (a device, a refused step) after these
+    /// iterations; the trace's `outcome` is `None`. Called once, just
+    /// before the run returns the error, so the iterations are not lost.
+    fn interrupted(&mut self, trace: RunTrace) {
+        let _ = trace;
+    }
 }
 
 /// A closure over the frames alone, as a [`RunObserver`].
@@ -95,6 +102,14 @@ impl<F: FnMut(FrameView<'_>)> RunObserver for FramesOnly<F> {
     fn frame(&mut self, view: FrameView<'_>) {
         (self.0)(view)
     }
+}
+
+/// How [`Positioner::drive`] ended, for the [`PositioningRun`].
+struct RunEnd {
+    outcome: PositioningOutcome,
+    pose: WorldPose,
+    elapsed_s: f64,
+    lost_because: Option<VisionError>,
 }
 
 /// The record of one positioning run.
@@ -362,6 +377,28 @@ impl Positioner {
             positioner = positioner.with_side_depth_scaling(scaling);
         }
 
+        match self.drive(&mut positioner, devices, &mut observer) {
+            Ok(end) => Ok(PositioningRun {
+                trace: positioner.into_trace(),
+                outcome: end.outcome,
+                final_pose: end.pose,
+                elapsed_s: end.elapsed_s,
+                lost_because: end.lost_because,
+            }),
+            Err(e) => {
+                observer.interrupted(positioner.into_trace());
+                Err(e)
+            }
+        }
+    }
+
+    /// The measure → decide → move loop, until the positioner finishes.
+    fn drive<E: Camera, S: Camera, A: Arm, G, J: FeatureJacobian>(
+        &self,
+        positioner: &mut HybridPositioner<'_, J>,
+        devices: &mut Devices<E, S, A, G>,
+        observer: &mut impl RunObserver,
+    ) -> Result<RunEnd, Error> {
         // Simulated time: from the eye camera's frame clock when it has one,
         // else from the cycle model.
         let mut time = 0.0;
@@ -371,7 +408,7 @@ impl Positioner {
             let pose = devices.pose()?;
             let mut attempt = 0;
             let state = loop {
-                let (eye, side, state) = self.measure_observed(devices, &mut observer)?;
+                let (eye, side, state) = self.measure_observed(devices, observer)?;
                 match eye.timestamp {
                     Some(stamp) => {
                         let start = *clock_start.get_or_insert(stamp);
@@ -411,10 +448,9 @@ impl Positioner {
                     if state.is_some() {
                         lost_because = None;
                     }
-                    return Ok(PositioningRun {
-                        trace: positioner.into_trace(),
+                    return Ok(RunEnd {
                         outcome,
-                        final_pose: pose,
+                        pose,
                         elapsed_s: time,
                         lost_because,
                     });

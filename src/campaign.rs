@@ -31,7 +31,7 @@ use vgr_sim::{
     SimCell, SimConfig,
 };
 
-use crate::scenarios::{SORTING_PARTS, random_scenarios};
+use crate::scenarios::{SORTING_PARTS, SplitMix, random_scenarios};
 
 /// No cycle of the campaign may take longer than this, simulated seconds.
 ///
@@ -123,7 +123,7 @@ pub fn run_campaign(spec: &CampaignSpec, calibration: &Calibration) -> CampaignR
         ..CampaignReport::default()
     };
     for cycle in 0..spec.cycles {
-        let mut rng = SplitMix::new(spec.seed, cycle as u64);
+        let mut rng = SplitMix::stream(spec.seed, cycle as u64);
         let drawn = draw_cycle(&mut rng);
         count_faults(&drawn.faults, &mut report.faults);
         let mut fail = |what: String| report.violations.push(Violation { cycle, what });
@@ -488,38 +488,5 @@ impl Camera for TimeoutCounting {
             self.timeouts += 1;
         }
         result
-    }
-}
-
-/// SplitMix64 over `(seed, stream)`: the same draw on every machine.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn new(seed: u64, stream: u64) -> Self {
-        let mut s = SplitMix(seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03));
-        s.next_u64();
-        s
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in `0..n` (`n > 0`).
-    fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n.max(1)
-    }
-
-    fn chance(&mut self, p: f64) -> bool {
-        self.unit() < p
     }
 }

@@ -99,15 +99,8 @@ pub const SORTING_PARTS: [LibraryPart; 6] = [
 /// `n` random sorting parts at random poses inside the home view, from
 /// `seed` (SplitMix64: the same seed gives the same batch on every machine).
 pub fn random_scenarios(seed: u64, n: usize) -> Vec<Scenario> {
-    let mut state = seed ^ 0x5EED_CE11_5EED_CE11;
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = SplitMix(seed ^ 0x5EED_CE11_5EED_CE11);
+    let mut next = move || rng.unit();
     (0..n)
         .map(|i| {
             let part = SORTING_PARTS
@@ -175,6 +168,40 @@ pub fn calibrate_on_fresh_sim(
         .map_err(refused)?;
     let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
     Ok(calibrate(&mut rig, config, plan)?.calibration)
+}
+
+/// SplitMix64: the same draws on every machine, no dependency.
+pub(crate) struct SplitMix(pub(crate) u64);
+
+impl SplitMix {
+    /// Stream `stream` of `seed`: independent draws per cycle.
+    pub(crate) fn stream(seed: u64, stream: u64) -> Self {
+        let mut s = SplitMix(seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03));
+        s.next_u64();
+        s
+    }
+
+    pub(crate) fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub(crate) fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in `0..n` (`n > 0`).
+    pub(crate) fn below(&mut self, n: u64) -> u64 {
+        self.next_u64() % n.max(1)
+    }
+
+    pub(crate) fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
 }
 
 #[cfg(test)]

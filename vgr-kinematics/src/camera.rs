@@ -68,6 +68,28 @@ impl Default for PinholeCamera {
     }
 }
 
+/// A positive focal length and a non-empty image: what both camera models
+/// require beyond finite values.
+pub(crate) fn check_intrinsics(
+    focal_px: f64,
+    width: u32,
+    height: u32,
+) -> Result<(), KinematicsError> {
+    if focal_px <= 0.0 {
+        return Err(KinematicsError::InvalidParameter {
+            name: "focal_px",
+            reason: format!("must be positive, got {focal_px}"),
+        });
+    }
+    if width == 0 || height == 0 {
+        return Err(KinematicsError::InvalidParameter {
+            name: "image size",
+            reason: format!("must be non-zero, got {width}×{height}"),
+        });
+    }
+    Ok(())
+}
+
 impl PinholeCamera {
     /// Checks that every parameter is finite and the focal length and image
     /// size are positive.
@@ -85,19 +107,7 @@ impl PinholeCamera {
         ] {
             ensure_finite(name, value)?;
         }
-        if self.focal_px <= 0.0 {
-            return Err(KinematicsError::InvalidParameter {
-                name: "focal_px",
-                reason: format!("must be positive, got {}", self.focal_px),
-            });
-        }
-        if self.width == 0 || self.height == 0 {
-            return Err(KinematicsError::InvalidParameter {
-                name: "image size",
-                reason: format!("must be non-zero, got {}×{}", self.width, self.height),
-            });
-        }
-        Ok(())
+        check_intrinsics(self.focal_px, self.width, self.height)
     }
 
     /// Rotation from camera to world coordinates for a tool at `tool`.

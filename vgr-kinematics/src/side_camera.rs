@@ -53,19 +53,7 @@ impl SideCamera {
         ] {
             ensure_finite(name, value)?;
         }
-        if self.focal_px <= 0.0 {
-            return Err(KinematicsError::InvalidParameter {
-                name: "focal_px",
-                reason: format!("must be positive, got {}", self.focal_px),
-            });
-        }
-        if self.width == 0 || self.height == 0 {
-            return Err(KinematicsError::InvalidParameter {
-                name: "image size",
-                reason: format!("must be non-zero, got {}×{}", self.width, self.height),
-            });
-        }
-        Ok(())
+        crate::camera::check_intrinsics(self.focal_px, self.width, self.height)
     }
 
     /// Projects a world point (mm) to `(u, v)`, px.

@@ -9,6 +9,9 @@
 //! * [`image_sequence::ImageSequence`]: a [`Camera`](vgr_hal::Camera) that
 //!   serves the PNG files of a folder (or a list, or images in memory) in
 //!   order, with sequence numbers and timestamps, ending or looping.
+//! * `record` and `replay` (feature `mcap`): wrappers that log every device
+//!   call to an MCAP file Foxglove opens, and devices that serve such a
+//!   file back, checking each command against the recorded one.
 //!
 //! # The controller side of the line protocol
 //!
@@ -98,6 +101,10 @@
 
 pub mod image_sequence;
 pub mod line;
+#[cfg(feature = "mcap")]
+pub mod record;
+#[cfg(feature = "mcap")]
+pub mod replay;
 #[cfg(feature = "serial")]
 pub mod serial;
 

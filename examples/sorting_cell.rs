@@ -3,6 +3,7 @@
 //! ```sh
 //! cargo run --release --example sorting_cell -- [--seed N] [--parts N]
 //!     [--strategy visual-servo|look-and-move|neural] [--config FILE] [--out DIR]
+//!     [--record run.mcap]
 //! ```
 //!
 //! Calibrates (the linear grid and the network's two-box set, recorded on a
@@ -18,13 +19,20 @@ use std::time::Instant;
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use vgr::cell::positioning::{Positioner, VisionEstimator};
+use vgr::cell::recording::CellRecorder;
 use vgr::cell::{
-    Calibration, CellConfig, Devices, PartRecord, SequenceFrames, SortingCell, calibrate,
-    measure_grasp_correction, quick_calibration_plan,
+    Calibration, CalibrationModels, CellConfig, Devices, Grade, PartRecord, SequenceFrames,
+    SortingCell, calibrate, measure_grasp_correction, quick_calibration_plan,
 };
+use vgr::drivers::record::{CameraRole, Recorded, Recorder};
+use vgr::hal::{Arm, Camera, Gripper};
 use vgr::scenarios::{Scenario, approach_move, random_scenarios, sim_devices, thesis_scenarios};
 use vgr::servo::Strategy;
-use vgr::sim::{LibraryPart, Nudge, PartPose, SimCell, SimConfig};
+use vgr::sim::{LibraryPart, Nudge, PartPose, SimArm, SimCamera, SimCell, SimConfig, SimGripper};
+
+#[path = "support/table.rs"]
+mod table;
+use table::print_table;
 
 /// The positioning strategy, as the command line names it.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -67,6 +75,10 @@ struct Args {
     /// Where the nine-frame sequence of each part is written.
     #[arg(long, default_value = "out/sorting")]
     out: PathBuf,
+    /// Record the run (every device call, the plans, the records) to this
+    /// MCAP file; `cargo run --release --example replay -- FILE` re-runs it.
+    #[arg(long)]
+    record: Option<PathBuf>,
 }
 
 fn main() -> std::process::ExitCode {
@@ -99,106 +111,222 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         args.parts
     );
     // Visual servoing needs no computed kinematics; the hybrids do.
-    let calibration = match config.positioning.strategy {
-        Strategy::VisualServo => Calibration::default(),
+    let models = match config.positioning.strategy {
+        Strategy::VisualServo => CalibrationModels::default(),
         _ => calibrate_on(&sim, &config)?,
     };
+    let calibration = models.calibration();
     if config.motion.grasp_correction_mm == [0.0, 0.0] {
         config.motion.grasp_correction_mm = grasp_correction_on(&sim, &config)?;
     }
-    let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibration.clone())?;
-    let clock = sim.clone();
-    cell = cell.with_clock(move || clock.time().as_secs_f64());
-
-    let thesis = thesis_scenarios();
-    let random = random_scenarios(args.seed, args.parts);
-    let total = thesis.len() + 1 + random.len();
-    let progress = ProgressBar::new(total as u64).with_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} parts {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let mut rows = Vec::new();
-    let mut report = |scenario: &Scenario,
-                      record: PartRecord,
-                      frames: &SequenceFrames|
-     -> Result<(), Box<dyn std::error::Error>> {
-        let i = rows.len();
-        progress.suspend(|| {
+    let rows = match &args.record {
+        Some(path) => {
+            let recorder = Recorder::create(path)?;
+            let mut cell_recorder = CellRecorder::new(&recorder);
+            cell_recorder.write_setup(&config, &models)?;
+            let use_clock = |sim: &SimCell| {
+                let clock = sim.clone();
+                recorder.set_clock(move || clock.time());
+            };
+            let devices = |sim: &SimCell| recorded_devices(sim, &recorder);
+            let batch = Batch {
+                args: &args,
+                config: &config,
+                calibration: &calibration,
+                devices: &devices,
+                use_clock: &use_clock,
+            };
+            let rows = batch.sort(&sim, Some(&mut cell_recorder))?;
+            let summary = recorder.finish()?;
+            let bytes = std::fs::metadata(path).map_or(0, |m| m.len());
             log::info!(
-                "[{:>2}/{total}] {:<30} {} in {:.1} s sim",
-                i + 1,
-                scenario.name,
-                record.outcome,
-                record.time_s.unwrap_or(f64::NAN)
-            )
-        });
-        progress.inc(1);
-        let file = args
-            .out
-            .join(format!("{:02}_{}.png", i + 1, slug(&scenario.name)));
-        frames
-            .sequence_image(
-                &record,
-                &format!("{} {}", i + 1, scenario.name.to_uppercase()),
-                2,
-            )
-            .save(&file)?;
-        rows.push((scenario.clone(), scenario.expected(), record));
-        Ok(())
+                "recorded {} messages of {} cycles to {}: {:.2} MB ({:.0} kB per cycle)",
+                summary.messages,
+                rows.len(),
+                path.display(),
+                bytes as f64 / 1e6,
+                bytes as f64 / 1e3 / rows.len().max(1) as f64
+            );
+            rows
+        }
+        None => {
+            let batch = Batch {
+                args: &args,
+                config: &config,
+                calibration: &calibration,
+                devices: &sim_devices,
+                use_clock: &|_| {},
+            };
+            batch.sort(&sim, None)?
+        }
     };
-    // The cell keeps no frames; this observer keeps each cycle's for its picture.
-    let mut frames = SequenceFrames::new();
-    for scenario in &thesis {
-        scenario.present(&sim)?;
-        let record = cell.sort_one_observed(&mut frames);
-        report(scenario, record, &frames)?;
-    }
-    let (scenario, record, demo_frames) = recovery_demo(args.seed, &config, &calibration)?;
-    report(&scenario, record, &demo_frames)?;
-    for scenario in &random {
-        scenario.present(&sim)?;
-        let record = cell.sort_one_observed(&mut frames);
-        report(scenario, record, &frames)?;
-    }
-    progress.finish_and_clear();
     print_table(&rows);
     log::info!("wall time {:.2} s", wall.elapsed().as_secs_f64());
     Ok(())
 }
 
-/// A good cup pushed 25 mm after its grasp was planned (the simulator's
-/// nudge fault at the approach move): the first grasp closes on nothing, the
-/// cell looks again and the retry holds. Run on a fresh cell, after a dry run
-/// on an identical one to learn which move the approach is.
-fn recovery_demo(
-    seed: u64,
-    config: &CellConfig,
-    calibration: &Calibration,
-) -> Result<(Scenario, PartRecord, SequenceFrames), Box<dyn std::error::Error>> {
-    let mut scenario = thesis_scenarios().remove(0);
-    let fresh = |scenario: &Scenario| -> Result<_, Box<dyn std::error::Error>> {
+/// One row of the table: the part's name, its true grade, its record.
+type Row = (String, Grade, PartRecord);
+
+/// The simulator's devices, each recording into `recorder`.
+fn recorded_devices(
+    sim: &SimCell,
+    recorder: &Recorder,
+) -> Devices<Recorded<SimCamera>, Recorded<SimCamera>, Recorded<SimArm>, Recorded<SimGripper>> {
+    Devices::new(
+        Recorded::camera(sim.eye_camera(), recorder, CameraRole::Eye),
+        Recorded::camera(sim.side_camera(), recorder, CameraRole::Side),
+        Recorded::device(sim.arm(), recorder),
+        Recorded::device(sim.gripper(), recorder),
+    )
+}
+
+/// The batch the main job sorts, over devices made by `devices` (the
+/// simulator's, or recorded ones; `use_clock` points the recording's clock
+/// at a simulated cell).
+struct Batch<'a, E, S, A, G> {
+    args: &'a Args,
+    config: &'a CellConfig,
+    calibration: &'a Calibration,
+    devices: &'a dyn Fn(&SimCell) -> Devices<E, S, A, G>,
+    use_clock: &'a dyn Fn(&SimCell),
+}
+
+impl<E: Camera, S: Camera, A: Arm, G: Gripper> Batch<'_, E, S, A, G> {
+    /// A cell on `sim`'s devices, timed by its clock.
+    fn cell_on(&self, sim: &SimCell) -> Result<SortingCell<'static, E, S, A, G>, vgr::cell::Error> {
+        (self.use_clock)(sim);
+        let clock = sim.clone();
+        Ok(SortingCell::new(
+            self.config.clone(),
+            (self.devices)(sim),
+            self.calibration.clone(),
+        )?
+        .with_clock(move || clock.time().as_secs_f64()))
+    }
+
+    /// The thesis' scenarios, the recovery demo, the random parts.
+    fn sort(
+        &self,
+        sim: &SimCell,
+        mut recorder: Option<&mut CellRecorder>,
+    ) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
+        let args = self.args;
+        let mut cell = self.cell_on(sim)?;
+        let thesis = thesis_scenarios();
+        let random = random_scenarios(args.seed, args.parts);
+        let total = thesis.len() + 1 + random.len();
+        let progress = ProgressBar::new(total as u64).with_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} parts {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        let mut rows = Vec::new();
+        let mut report = |scenario: &Scenario,
+                          record: PartRecord,
+                          frames: &SequenceFrames|
+         -> Result<(), Box<dyn std::error::Error>> {
+            let i = rows.len();
+            progress.suspend(|| {
+                log::info!(
+                    "[{:>2}/{total}] {:<30} {} in {:.1} s sim",
+                    i + 1,
+                    scenario.name,
+                    record.outcome,
+                    record.time_s.unwrap_or(f64::NAN)
+                )
+            });
+            progress.inc(1);
+            let file = args
+                .out
+                .join(format!("{:02}_{}.png", i + 1, slug(&scenario.name)));
+            frames
+                .sequence_image(
+                    &record,
+                    &format!("{} {}", i + 1, scenario.name.to_uppercase()),
+                    2,
+                )
+                .save(&file)?;
+            rows.push((scenario.name.clone(), scenario.expected(), record));
+            Ok(())
+        };
+        // The cell keeps no frames; this observer keeps each cycle's for its picture.
+        let mut frames = SequenceFrames::new();
+        for scenario in &thesis {
+            scenario.present(sim)?;
+            let record = sort_one(&mut cell, scenario, &mut frames, recorder.as_deref_mut())?;
+            report(scenario, record, &frames)?;
+        }
+        let (scenario, record, demo_frames) = self.recovery_demo(recorder.as_deref_mut())?;
+        report(&scenario, record, &demo_frames)?;
+        (self.use_clock)(sim);
+        for scenario in &random {
+            scenario.present(sim)?;
+            let record = sort_one(&mut cell, scenario, &mut frames, recorder.as_deref_mut())?;
+            report(scenario, record, &frames)?;
+        }
+        progress.finish_and_clear();
+        Ok(rows)
+    }
+
+    /// A good cup pushed 25 mm after its grasp was planned (the simulator's
+    /// nudge fault at the approach move): the first grasp closes on nothing,
+    /// the cell looks again and the retry holds. Run on a fresh cell, after a
+    /// dry run on an identical one (not recorded) to learn which move the
+    /// approach is.
+    fn recovery_demo(
+        &self,
+        recorder: Option<&mut CellRecorder>,
+    ) -> Result<(Scenario, PartRecord, SequenceFrames), Box<dyn std::error::Error>> {
+        let seed = self.args.seed;
+        let mut scenario = thesis_scenarios().remove(0);
+        let dry_sim = SimCell::new(SimConfig::default(), seed)?;
+        scenario.present(&dry_sim)?;
+        let clock = dry_sim.clone();
+        let mut dry_cell = SortingCell::new(
+            self.config.clone(),
+            sim_devices(&dry_sim),
+            self.calibration.clone(),
+        )?
+        .with_clock(move || clock.time().as_secs_f64());
+        let mut frames = SequenceFrames::new();
+        let dry = dry_cell.sort_one_observed(&mut frames);
+        let Some(at_move) = approach_move(&dry) else {
+            return Ok((scenario, dry, frames));
+        };
+        scenario.name = "good cup, pushed at approach".into();
+        scenario.faults.nudge = Some(Nudge {
+            at_move,
+            dx: 20.0,
+            dy: -15.0,
+            dtheta: 0.3,
+        });
         let sim = SimCell::new(SimConfig::default(), seed)?;
         scenario.present(&sim)?;
-        let clock = sim.clone();
-        let mut cell = SortingCell::new(config.clone(), sim_devices(&sim), calibration.clone())?
-            .with_clock(move || clock.time().as_secs_f64());
-        let mut frames = SequenceFrames::new();
-        let record = cell.sort_one_observed(&mut frames);
-        Ok((record, frames))
-    };
-    let (dry, dry_frames) = fresh(&scenario)?;
-    let Some(at_move) = approach_move(&dry) else {
-        return Ok((scenario, dry, dry_frames));
-    };
-    scenario.name = "good cup, pushed at approach".into();
-    scenario.faults.nudge = Some(Nudge {
-        at_move,
-        dx: 20.0,
-        dy: -15.0,
-        dtheta: 0.3,
-    });
-    let (record, frames) = fresh(&scenario)?;
-    Ok((scenario, record, frames))
+        let mut cell = self.cell_on(&sim)?;
+        let record = sort_one(&mut cell, &scenario, &mut frames, recorder)?;
+        Ok((scenario, record, frames))
+    }
+}
+
+/// One cycle, observed by `frames` and, when recording, by `recorder`.
+fn sort_one<E: Camera, S: Camera, A: Arm, G: Gripper>(
+    cell: &mut SortingCell<'_, E, S, A, G>,
+    scenario: &Scenario,
+    frames: &mut SequenceFrames,
+    recorder: Option<&mut CellRecorder>,
+) -> Result<PartRecord, Box<dyn std::error::Error>> {
+    Ok(match recorder {
+        Some(recorder) => {
+            recorder.note_next_cycle(serde_json::json!({
+                "name": scenario.name,
+                "expected": scenario.expected().as_str(),
+            }));
+            let record = cell.sort_one_observed(&mut (&mut *frames, &mut *recorder));
+            recorder.finish_cycle(&record)?;
+            record
+        }
+        None => cell.sort_one_observed(frames),
+    })
 }
 
 /// The hand-eye residual, measured on a good cup placed at a known spot.
@@ -250,7 +378,7 @@ fn grasp_correction_on(
 fn calibrate_on(
     sim: &SimCell,
     config: &CellConfig,
-) -> Result<Calibration, Box<dyn std::error::Error>> {
+) -> Result<CalibrationModels, Box<dyn std::error::Error>> {
     let t = Instant::now();
     let t_sim = sim.time().as_secs_f64();
     sim.clear_parts();
@@ -272,7 +400,7 @@ fn calibrate_on(
         t.elapsed().as_secs_f64(),
         sim.time().as_secs_f64() - t_sim,
     );
-    Ok(run.calibration)
+    Ok(run.models())
 }
 
 fn slug(name: &str) -> String {
@@ -285,81 +413,4 @@ fn slug(name: &str) -> String {
             }
         })
         .collect()
-}
-
-fn print_table(rows: &[(Scenario, vgr::cell::Grade, PartRecord)]) {
-    println!();
-    println!(
-        "{:<3} {:<28} {:<7} {:>7} {:<7} {:<4} {:>4} {:>6} {:>3} {:<22} {:>6}",
-        "#", "part", "truth", "compact", "decided", "ok", "pos", "cost", "lvl", "outcome", "sim s"
-    );
-    let mut correct = 0;
-    let mut sorted = 0;
-    let mut grasped = 0;
-    let mut time = 0.0;
-    let mut iterations = Vec::new();
-    for (i, (s, truth, r)) in rows.iter().enumerate() {
-        iterations.extend(r.positioning_iterations());
-        let ok = r.grade.map(|d| d == *truth);
-        if ok == Some(true) && r.outcome.is_sorted() {
-            correct += 1;
-        }
-        if r.outcome.is_sorted() {
-            sorted += 1;
-        }
-        let attempt = r.successful_attempt();
-        if attempt.is_some() {
-            grasped += 1;
-        }
-        time += r.time_s.unwrap_or(0.0);
-        println!(
-            "{:<3} {:<28} {:<7} {:>7} {:<7} {:<4} {:>4} {:>6} {:>3} {:<22} {:>6.1}",
-            i + 1,
-            s.name,
-            truth.as_str(),
-            r.compactness.map_or("-".into(), |c| format!("{c:.3}")),
-            r.grade.map_or("-", |d| d.as_str()),
-            match ok {
-                Some(true) => "yes",
-                Some(false) => "NO",
-                None => "-",
-            },
-            r.positioning_iterations()
-                .map_or("-".into(), |n| n.to_string()),
-            attempt.map_or("-".into(), |a| format!("{:.3}", a.cost)),
-            attempt.map_or("-".into(), |a| a.level.to_string()),
-            format!(
-                "{}{}",
-                r.outcome.label(),
-                if r.attempts.len() > 1 { " (retry)" } else { "" }
-            ),
-            r.time_s.unwrap_or(f64::NAN)
-        );
-        if !r.outcome.is_sorted() {
-            println!("      {}; the part: {}", r.outcome, r.fate);
-        }
-    }
-    let n = rows.len().max(1) as f64;
-    println!();
-    println!(
-        "sorting accuracy {}/{} ({:.0} %), grasp success {}/{} ({:.0} %), sorted {}/{}, mean cycle {:.1} s simulated",
-        correct,
-        rows.len(),
-        100.0 * correct as f64 / n,
-        grasped,
-        rows.len(),
-        100.0 * grasped as f64 / n,
-        sorted,
-        rows.len(),
-        time / n
-    );
-    if !iterations.is_empty() {
-        let mean = iterations.iter().sum::<usize>() as f64 / iterations.len() as f64;
-        iterations.sort_unstable();
-        println!(
-            "positioning: mean {mean:.2} moves, median {}, max {} (computed move included)",
-            iterations[iterations.len() / 2],
-            iterations[iterations.len() - 1]
-        );
-    }
 }

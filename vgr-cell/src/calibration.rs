@@ -69,6 +69,31 @@ impl Calibration {
     }
 }
 
+/// The fitted models themselves, typed: what a [`Calibration`] is made of,
+/// in a form that can be saved and loaded (feature `serde`), and that a
+/// recording keeps so a replay runs with the recorded models.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CalibrationModels {
+    /// The linear look-and-move calibration.
+    pub linear: Option<LinearCalibration>,
+    /// The neural calibration.
+    pub neural: Option<NeuralCalibration>,
+    /// The side-camera correction they were fitted with.
+    pub side_depth: Option<SideDepthScaling>,
+}
+
+impl CalibrationModels {
+    /// The calibration these models make.
+    pub fn calibration(&self) -> Calibration {
+        Calibration {
+            linear: self.linear.map(|m| Arc::new(m) as SharedKinematics),
+            neural: self.neural.clone().map(|m| Arc::new(m) as SharedKinematics),
+            side_depth: self.side_depth,
+        }
+    }
+}
+
 /// A regular grid of tool positions relative to the reference pose (§4.1):
 /// `points[i]` values evenly spaced over `[min[i], max[i]]` mm per axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -293,6 +318,17 @@ pub struct CalibrationReport {
     pub network_samples: Vec<CalibrationSample>,
     /// Planned poses that were skipped (outside the envelope or not measurable).
     pub skipped: usize,
+}
+
+impl CalibrationReport {
+    /// The fitted models, typed (to save them, or to record them).
+    pub fn models(&self) -> CalibrationModels {
+        CalibrationModels {
+            linear: Some(*self.linear),
+            neural: Some((*self.neural).clone()),
+            side_depth: self.calibration.side_depth,
+        }
+    }
 }
 
 /// The whole routine: reference, grid, two-box set, both fits; the arm ends

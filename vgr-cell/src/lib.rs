@@ -67,12 +67,14 @@ mod perception;
 mod position;
 pub mod positioning;
 mod record;
+#[cfg(feature = "mcap")]
+pub mod recording;
 mod search;
 
 pub use calibration::{
-    Calibration, CalibrationPlan, CalibrationReport, GridSpec, ReferenceSearch, SharedKinematics,
-    calibrate, find_reference, measure_grasp_correction, quick_calibration_plan, record_and_fit,
-    record_samples,
+    Calibration, CalibrationModels, CalibrationPlan, CalibrationReport, GridSpec, ReferenceSearch,
+    SharedKinematics, calibrate, find_reference, measure_grasp_correction, quick_calibration_plan,
+    record_and_fit, record_samples,
 };
 pub use cell::{Clock, SortingCell};
 pub use classify::{Grade, classify};

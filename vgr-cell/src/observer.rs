@@ -61,6 +61,18 @@ impl<T: CycleObserver + ?Sized> CycleObserver for &mut T {
     }
 }
 
+/// Both observers see every cycle and frame, the first one first.
+impl<A: CycleObserver, B: CycleObserver> CycleObserver for (A, B) {
+    fn cycle_started(&mut self, index: usize) {
+        self.0.cycle_started(index);
+        self.1.cycle_started(index);
+    }
+    fn frame(&mut self, kind: FrameKind<'_>, image: &GrayImage) {
+        self.0.frame(kind, image);
+        self.1.frame(kind, image);
+    }
+}
+
 /// Keeps nothing.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NoObserver;

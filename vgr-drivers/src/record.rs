@@ -169,8 +169,8 @@ struct Inner {
     /// The first error a device wrapper met (it cannot return it).
     error: Option<RecordError>,
     messages: u64,
-    /// The last log time written, ns: log times never go back.
-    last_ns: u64,
+    /// The timestamp of the last frame of each camera (eye, side), ns.
+    last_frame_ns: [Option<u64>; 2],
 }
 
 /// One MCAP recording, shared by the [`Recorded`] devices (and the cell's
@@ -226,7 +226,7 @@ impl Recorder {
                 clock: Box::new(move || start.elapsed()),
                 error: None,
                 messages: 0,
-                last_ns: 0,
+                last_frame_ns: [None, None],
             })),
         })
     }
@@ -250,11 +250,18 @@ impl Recorder {
         self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// The recorder's clock now, ns.
+    /// The recorder's clock now, ns. Log times follow the clock; a clock
+    /// set with [`Recorder::set_clock`] may start earlier than the last
+    /// message, and the file keeps the write order.
     pub fn now_ns(&self) -> u64 {
         let mut inner = self.lock();
-        let now = u64::try_from((inner.clock)().as_nanos()).unwrap_or(u64::MAX);
-        now.max(inner.last_ns)
+        u64::try_from((inner.clock)().as_nanos()).unwrap_or(u64::MAX)
+    }
+
+    /// The timestamp (ns) of the last frame recorded from `role`'s camera:
+    /// the one an image annotation for that frame must carry.
+    pub fn last_frame_time_ns(&self, role: CameraRole) -> Option<u64> {
+        self.lock().last_frame_ns[usize::from(role == CameraRole::Side)]
     }
 
     /// Writes `message` as JSON on `topic` (schema `schema_name`, JSON
@@ -306,7 +313,6 @@ impl Recorder {
             data,
         )?;
         inner.messages += 1;
-        inner.last_ns = log_time;
         Ok(())
     }
 
@@ -521,6 +527,8 @@ impl<C: Camera> Camera for Recorded<C> {
                         || self.recorder.now_ns(),
                         |t| u64::try_from(t.as_nanos()).unwrap_or(u64::MAX),
                     );
+                    self.recorder.lock().last_frame_ns[usize::from(role == CameraRole::Side)] =
+                        Some(stamp);
                     self.recorder.write_json(
                         role.image_topic(),
                         "foxglove.CompressedImage",

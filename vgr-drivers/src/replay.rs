@@ -557,22 +557,63 @@ impl std::fmt::Debug for ReplayDevices {
 impl ReplayDevices {
     /// The first divergence, if the run has left the recorded path.
     pub fn divergence(&self) -> Option<Divergence> {
-        self.shared.lock().divergence.clone()
+        self.probe().divergence()
     }
 
     /// Recorded calls not replayed yet, per device (eye, side, arm,
     /// gripper): all zero when a run replayed the whole recording.
     pub fn remaining(&self) -> [usize; 4] {
+        self.probe().remaining()
+    }
+
+    /// A handle that reports the divergence and the remaining calls after
+    /// the devices have been handed to the code under replay.
+    pub fn probe(&self) -> ReplayProbe {
+        ReplayProbe {
+            shared: self.shared.clone(),
+        }
+    }
+
+    /// A clock, in seconds, that reads the recorded log time of the last
+    /// call replayed (before any, the time of the last message before the
+    /// first call; [`ReplayProbe::set_time_ns`] sets it), so a replayed run
+    /// measures the recorded cycle times. It converts as
+    /// `Duration::as_secs_f64` does, so a recording made with a `Duration`
+    /// clock gives the same seconds to the last bit.
+    pub fn clock(&self) -> impl FnMut() -> f64 + Send + 'static {
+        let shared = self.shared.clone();
+        move || Duration::from_nanos(shared.lock().clock_ns).as_secs_f64()
+    }
+}
+
+/// Watches a replay's position: see [`ReplayDevices::probe`].
+#[derive(Clone)]
+pub struct ReplayProbe {
+    shared: Shared,
+}
+
+impl std::fmt::Debug for ReplayProbe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReplayProbe").finish_non_exhaustive()
+    }
+}
+
+impl ReplayProbe {
+    /// The first divergence, if the run has left the recorded path.
+    pub fn divergence(&self) -> Option<Divergence> {
+        self.shared.lock().divergence.clone()
+    }
+
+    /// Recorded calls not replayed yet, per device (eye, side, arm, gripper).
+    pub fn remaining(&self) -> [usize; 4] {
         let state = self.shared.lock();
         [0, 1, 2, 3].map(|i| state.queues[i].len())
     }
 
-    /// A clock that reads the recorded log time of the last call replayed
-    /// (before any, the time the recording's first cycle started), so a
-    /// replayed run measures the recorded cycle times.
-    pub fn clock(&self) -> impl FnMut() -> f64 + Send + 'static {
-        let shared = self.shared.clone();
-        move || shared.lock().clock_ns as f64 * 1e-9
+    /// Sets the replay clock to `ns` (e.g. a cycle marker's log time at the
+    /// start of a cycle run on another recorded clock).
+    pub fn set_time_ns(&self, ns: u64) {
+        self.shared.lock().clock_ns = ns;
     }
 }
 

@@ -6,8 +6,8 @@ use vgr_sim::{
 };
 
 use vgr_cell::{
-    Calibration, CalibrationPlan, CellConfig, Devices, Grade, PartRecord, calibrate,
-    quick_calibration_plan,
+    Calibration, CalibrationPlan, CalibrationReport, CellConfig, Devices, Grade, PartRecord,
+    calibrate, quick_calibration_plan,
 };
 
 /// One part presented to the cell.
@@ -159,6 +159,16 @@ pub fn calibrate_on_fresh_sim(
     config: &CellConfig,
     plan: &CalibrationPlan,
 ) -> Result<Calibration, vgr_cell::Error> {
+    Ok(calibration_run_on_fresh_sim(seed, config, plan)?.calibration)
+}
+
+/// [`calibrate_on_fresh_sim`], returning the whole run (the typed models,
+/// the samples).
+pub fn calibration_run_on_fresh_sim(
+    seed: u64,
+    config: &CellConfig,
+    plan: &CalibrationPlan,
+) -> Result<CalibrationReport, vgr_cell::Error> {
     let refused = |e: SimError| vgr_cell::Error::InvalidConfig {
         name: "simulator".into(),
         reason: e.to_string(),
@@ -167,7 +177,7 @@ pub fn calibrate_on_fresh_sim(
     sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))
         .map_err(refused)?;
     let mut rig = Devices::new(sim.eye_camera(), sim.side_camera(), sim.arm(), ());
-    Ok(calibrate(&mut rig, config, plan)?.calibration)
+    calibrate(&mut rig, config, plan)
 }
 
 /// SplitMix64: the same draws on every machine, no dependency.

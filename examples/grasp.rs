@@ -173,9 +173,12 @@ fn overlay(gray: &GrayImage, report: &PlanReport, gripper: &Gripper) -> RgbImage
         let colour = match s.rejection {
             Some(Rejection::Curvature) => Rgb([150, 150, 150]),
             Some(Rejection::TooWide | Rejection::TooNarrow) => Rgb([255, 160, 0]),
-            Some(Rejection::Collision | Rejection::NoOpposite | Rejection::NoForceClosure) => {
-                Rgb([230, 40, 40])
-            }
+            Some(
+                Rejection::Collision
+                | Rejection::Neighbour
+                | Rejection::NoOpposite
+                | Rejection::NoForceClosure,
+            ) => Rgb([230, 40, 40]),
             Some(Rejection::AboveAcceptCost) => Rgb([200, 200, 60]),
             None => Rgb([60, 200, 60]),
         };

@@ -12,6 +12,7 @@
 //! quantised normal can tilt a pixel into the finger's face.
 
 use crate::gripper::Gripper;
+use crate::obstacles::Obstacles;
 use crate::raster::Raster;
 
 /// Clearance along the axis before a finger's face that is not counted, px.
@@ -32,6 +33,72 @@ pub(crate) fn swept_part_pixels(
     part_box: (i32, i32, i32, i32),
     opening: f64,
 ) -> u32 {
+    let (width, height) = (raster.width, raster.height);
+    swept_pixels(
+        |x, y| raster.is_part(x, y),
+        (width, height),
+        CONTACT_CLEARANCE,
+        p1,
+        p2,
+        gripper,
+        tolerance,
+        part_box,
+        opening,
+    )
+}
+
+/// Counts obstacle pixels under both fingers' swept footprints, as
+/// [`swept_part_pixels`] counts part pixels: the same region, sampled over
+/// the whole image (a neighbour can lie anywhere along the fingers' path),
+/// from the contacts themselves out.
+pub(crate) fn swept_obstacle_pixels(
+    obstacles: &Obstacles,
+    p1: (f64, f64),
+    p2: (f64, f64),
+    gripper: &Gripper,
+    tolerance: u32,
+    opening: f64,
+) -> u32 {
+    let (w, h) = obstacles.dimensions();
+    let (w, h) = (
+        i32::try_from(w).unwrap_or(i32::MAX),
+        i32::try_from(h).unwrap_or(i32::MAX),
+    );
+    // No contact clearance: a neighbour's pixel next to the contact is a
+    // neighbour all the same. The region grows by half a pixel across and
+    // at the outer face, so a pixel whose centre lies on the finger's edge
+    // (which the fingers touch) is sampled too.
+    let inflated = Gripper {
+        finger_width: gripper.finger_width + 1.0,
+        finger_depth: gripper.finger_depth + 0.5,
+        ..*gripper
+    };
+    swept_pixels(
+        |x, y| obstacles.is_occupied(x, y),
+        (w, h),
+        0.0,
+        p1,
+        p2,
+        &inflated,
+        tolerance,
+        (0, 0, w, h),
+        opening,
+    )
+}
+
+/// The sweep itself, over any occupancy test on an image of `size`.
+#[allow(clippy::too_many_arguments)]
+fn swept_pixels(
+    occupied: impl Fn(i32, i32) -> bool,
+    size: (i32, i32),
+    contact_clearance: f64,
+    p1: (f64, f64),
+    p2: (f64, f64),
+    gripper: &Gripper,
+    tolerance: u32,
+    part_box: (i32, i32, i32, i32),
+    opening: f64,
+) -> u32 {
     let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
     let width = (dx * dx + dy * dy).sqrt();
     if width <= 0.0 {
@@ -43,8 +110,8 @@ pub(crate) fn swept_part_pixels(
     // The centre lies inside the image, so nothing beyond the image diagonal
     // from it is on the image: clip there (an enormous gripper would
     // otherwise sample millions of off-image points).
-    let diagonal = f64::from(raster.width).hypot(f64::from(raster.height)) + 1.0;
-    let s_from = width / 2.0 + CONTACT_CLEARANCE;
+    let diagonal = f64::from(size.0).hypot(f64::from(size.1)) + 1.0;
+    let s_from = width / 2.0 + contact_clearance;
     // Beyond the part's box along the axis there is nothing to hit.
     let (left, top, right, bottom) = part_box;
     let reach = [(left, top), (right, top), (left, bottom), (right, bottom)]
@@ -82,7 +149,7 @@ pub(crate) fn swept_part_pixels(
         for _ in 0..s_steps as i32 {
             let (mut x, mut y) = (row_x, row_y);
             for _ in 0..t_steps as i32 {
-                if raster.is_part((x >> 16) as i32, (y >> 16) as i32) {
+                if occupied((x >> 16) as i32, (y >> 16) as i32) {
                     count += 1;
                     if count > tolerance {
                         return count;

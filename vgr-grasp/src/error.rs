@@ -48,6 +48,14 @@ pub enum GraspError {
     /// The image holds no boundary pixel (no part, or a part without edges).
     #[error("boundary image has no boundary pixels")]
     NoBoundary,
+    /// The obstacle mask is not the size of the boundary image.
+    #[error("obstacle mask {obstacles:?} does not match the boundary image {image:?}")]
+    ObstacleSize {
+        /// The obstacle mask's width and height, px.
+        obstacles: (u32, u32),
+        /// The boundary image's, px.
+        image: (u32, u32),
+    },
 }
 
 /// Checks a parameter is finite and at least `min`.

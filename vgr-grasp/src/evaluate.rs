@@ -9,6 +9,7 @@ use vgr_vision::BoundaryImage;
 use crate::config::PlannerConfig;
 use crate::error::GraspError;
 use crate::gripper::Gripper;
+use crate::obstacles::Obstacles;
 use crate::opposite::{Opposite, Ray, find_opposite, inward_normal, snap_to_boundary};
 use crate::quadtree::BoundarySet;
 use crate::raster::{AxialSum, OrientationTable, Raster};
@@ -25,6 +26,8 @@ pub(crate) struct Context<'a> {
     /// Centre-distance scale: half the part's bounding-box diagonal, px.
     pub radius: f64,
     pub friction_angle: f64,
+    /// The neighbours no finger may touch.
+    pub obstacles: Option<&'a Obstacles>,
 }
 
 impl<'a> Context<'a> {
@@ -58,7 +61,21 @@ impl<'a> Context<'a> {
             gripper: *gripper,
             config: *config,
             friction_angle: config.friction_angle(),
+            obstacles: None,
         })
+    }
+
+    /// Plans among `obstacles`, which must be the image's size.
+    pub fn with_obstacles(mut self, obstacles: &'a Obstacles) -> Result<Self, GraspError> {
+        let image = (self.raster.width as u32, self.raster.height as u32);
+        if obstacles.dimensions() != image {
+            return Err(GraspError::ObstacleSize {
+                obstacles: obstacles.dimensions(),
+                image,
+            });
+        }
+        self.obstacles = Some(obstacles);
+        Ok(self)
     }
 
     /// The normal axis at a boundary pixel, as a unit vector (its sign is

@@ -99,6 +99,7 @@ mod config;
 mod error;
 mod evaluate;
 mod gripper;
+mod obstacles;
 mod opposite;
 mod planner;
 mod quadtree;
@@ -109,7 +110,8 @@ pub use audit::{AuditCheck, CheckKind, GraspAudit, verify_grasp};
 pub use config::{MAX_CANDIDATES, MAX_COLLISION_CHECKS, MAX_LEVEL, MAX_RANKED, PlannerConfig};
 pub use error::GraspError;
 pub use gripper::{Gripper, MAX_GRIPPER_PX};
-pub use planner::{plan_exhaustive, plan_grasp};
+pub use obstacles::{MAX_CLEARANCE_PX, Obstacles};
+pub use planner::{plan_exhaustive, plan_grasp, plan_grasp_among};
 pub use report::{Grasp, LevelStats, PlanReport, Rejection, Rejections, Sample};
 
 // The README's examples run as doctests, so the README stays true.

@@ -4,11 +4,12 @@
 
 use vgr_vision::BoundaryImage;
 
-use crate::collision::swept_part_pixels;
+use crate::collision::{swept_obstacle_pixels, swept_part_pixels};
 use crate::config::{MAX_CANDIDATES, MAX_COLLISION_CHECKS, PlannerConfig};
 use crate::error::GraspError;
 use crate::evaluate::{Context, closing_line_distance, features, to_f64};
 use crate::gripper::Gripper;
+use crate::obstacles::Obstacles;
 use crate::opposite::inward_normal;
 use crate::quadtree::{Level, midline_samples};
 use crate::report::{Grasp, LevelStats, PlanReport, Rejection, Rejections, Sample};
@@ -65,7 +66,68 @@ pub fn plan_grasp(
     gripper: &Gripper,
     config: &PlannerConfig,
 ) -> Result<PlanReport, GraspError> {
-    let ctx = Context::new(image, centroid, gripper, config)?;
+    plan(Context::new(image, centroid, gripper, config)?)
+}
+
+/// [`plan_grasp`] with neighbours: a grasp whose fingers' path (from the
+/// open jaw in to the contacts, the region the part collision check
+/// samples) touches an occupied pixel of `obstacles` is rejected with
+/// [`Rejection::Neighbour`], so the plan is the best grasp that clears
+/// them, or none (and the rejection counts say the neighbours were why).
+///
+/// `obstacles` must be the image's size ([`GraspError::ObstacleSize`]);
+/// build it from everything in the scene that is not the part, e.g. the
+/// other blobs' masks, with a clearance ([`Obstacles::from_mask`]).
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// use vgr_grasp::{Gripper, Obstacles, PlannerConfig, Rejection, plan_grasp, plan_grasp_among};
+/// use vgr_vision::{BoundaryImage, encode_orientation};
+///
+/// // A 24 px square part, graspable along x or along y.
+/// let mut img = GrayImage::new(100, 100);
+/// for y in 38..62u32 {
+///     for x in 38..62u32 {
+///         let g = if y == 38 || y == 61 {
+///             encode_orientation(std::f32::consts::FRAC_PI_2)
+///         } else if x == 38 || x == 61 {
+///             encode_orientation(0.0)
+///         } else {
+///             255
+///         };
+///         img.put_pixel(x, y, Luma([g]));
+///     }
+/// }
+/// let image = BoundaryImage::from_encoded(img);
+/// // Neighbours left and right of it, where fingers closing along x land.
+/// let mut neighbours = GrayImage::new(100, 100);
+/// for y in 30..70u32 {
+///     for x in (20..32u32).chain(68..80) {
+///         neighbours.put_pixel(x, y, Luma([255]));
+///     }
+/// }
+/// let obstacles = Obstacles::from_mask(&neighbours, 1);
+/// let gripper = Gripper::new(5.0, 40.0, 6.0, 6.0);
+/// let config = PlannerConfig::default();
+/// let report = plan_grasp_among(&image, (49.5, 49.5), &gripper, &config, &obstacles)?;
+/// let grasp = report.grasp.expect("the y direction is free");
+/// // The grasp closes along y (its angle folds to −π/2).
+/// assert!((grasp.angle.abs() - std::f64::consts::FRAC_PI_2).abs() < 0.1);
+/// assert!(report.rejections().neighbour > 0);
+/// # Ok::<(), vgr_grasp::GraspError>(())
+/// ```
+pub fn plan_grasp_among(
+    image: &BoundaryImage,
+    centroid: (f64, f64),
+    gripper: &Gripper,
+    config: &PlannerConfig,
+    obstacles: &Obstacles,
+) -> Result<PlanReport, GraspError> {
+    plan(Context::new(image, centroid, gripper, config)?.with_obstacles(obstacles)?)
+}
+
+fn plan(ctx: Context<'_>) -> Result<PlanReport, GraspError> {
+    let config = &ctx.config;
     let mut run = Run::new(config);
     let mut parent: Option<Level> = None;
     for level in 1..=config.max_level {
@@ -357,6 +419,22 @@ impl Run {
             if swept > tolerance {
                 mark(self, sample, Rejection::Collision);
                 continue;
+            }
+            if let Some(obstacles) = ctx.obstacles {
+                // Any neighbour pixel under a finger's path is a hit: the
+                // obstacles' clearance is the tolerance.
+                let hit = swept_obstacle_pixels(
+                    obstacles,
+                    grasp.p1,
+                    grasp.p2,
+                    &ctx.gripper,
+                    0,
+                    grasp.opening,
+                );
+                if hit > 0 {
+                    mark(self, sample, Rejection::Neighbour);
+                    continue;
+                }
             }
             if improves_best {
                 self.best = Some(grasp);

@@ -118,6 +118,9 @@ pub enum Rejection {
     /// A finger's footprint (open, or closing) covers part pixels beyond the
     /// collision tolerance.
     Collision,
+    /// A finger's footprint (open, or closing) touches a neighbour: an
+    /// occupied pixel of the plan's [`Obstacles`](crate::Obstacles).
+    Neighbour,
     /// It passed every check but costs more than `accept_cost` (its
     /// collision is checked only if it would be the best, see
     /// [`PlanReport::best`]).
@@ -140,6 +143,8 @@ pub struct Rejections {
     pub too_narrow: usize,
     /// Collision.
     pub collision: usize,
+    /// A finger would touch a neighbour.
+    pub neighbour: usize,
     /// Costlier than `accept_cost`.
     pub above_accept_cost: usize,
 }
@@ -156,6 +161,7 @@ impl Rejections {
             Rejection::TooWide => self.too_wide = self.too_wide.saturating_add(1),
             Rejection::TooNarrow => self.too_narrow = self.too_narrow.saturating_add(1),
             Rejection::Collision => self.collision = self.collision.saturating_add(1),
+            Rejection::Neighbour => self.neighbour = self.neighbour.saturating_add(1),
             Rejection::AboveAcceptCost => {
                 self.above_accept_cost = self.above_accept_cost.saturating_add(1);
             }
@@ -170,6 +176,7 @@ impl Rejections {
         self.too_wide = self.too_wide.saturating_add(other.too_wide);
         self.too_narrow = self.too_narrow.saturating_add(other.too_narrow);
         self.collision = self.collision.saturating_add(other.collision);
+        self.neighbour = self.neighbour.saturating_add(other.neighbour);
         self.above_accept_cost = self
             .above_accept_cost
             .saturating_add(other.above_accept_cost);
@@ -187,6 +194,7 @@ impl Rejections {
             self.no_force_closure,
             self.width(),
             self.collision,
+            self.neighbour,
             self.above_accept_cost,
         ]
         .into_iter()
@@ -203,6 +211,7 @@ impl Rejections {
             (Rejection::TooWide, self.too_wide),
             (Rejection::TooNarrow, self.too_narrow),
             (Rejection::Collision, self.collision),
+            (Rejection::Neighbour, self.neighbour),
             (Rejection::AboveAcceptCost, self.above_accept_cost),
         ];
         counts

@@ -34,6 +34,7 @@ mod boundary_image;
 mod bytes;
 mod error;
 mod label;
+mod parts;
 mod polygon;
 mod scene;
 mod shell;
@@ -48,6 +49,7 @@ pub use boundary_image::{
 };
 pub use error::VisionError;
 pub use label::{Labelling, label_blobs};
+pub use parts::{FoundPart, PartsConfig, find_parts};
 pub use polygon::{polygon_angle, polygon_angle_from_moments};
 pub use scene::{
     AdaptiveMethod, Background, Candidate, CleanUp, ColourModel, DepthImage, DepthModel,

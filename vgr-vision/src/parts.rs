@@ -1,0 +1,447 @@
+//! Several parts in view (a tray): every candidate part of a frame, with
+//! touching parts separated where the image allows.
+//!
+//! # Method
+//!
+//! Threshold and label as [`find_target`](crate::find_target) does, then
+//! look at each blob that passes the filter. Parts that touch make one
+//! blob whose silhouette is pinched where they meet. Inside the blob, the
+//! distance to the background (a 3-4 chamfer distance) has a ridge along
+//! each part and falls towards the pinch. The blob's **cores**, where that
+//! distance is at least `core_fraction` of its maximum, therefore fall
+//! apart into one piece per part. With two or more cores of at least
+//! `min_core_area` each, the blob is split: the cores grow back outwards
+//! together, in order of falling distance (a watershed on the distance),
+//! so each pixel joins the core it is nearest along the inside of the
+//! blob, and the split runs along the pinch.
+//!
+//! # Limits
+//!
+//! - **Two parts touching along a wide contact** (two boxes side by side)
+//!   have no pinch. Their blob keeps one core and comes back whole. If its
+//!   convexity (area over convex-hull area) is below `min_solidity`, or its
+//!   area above the filter's largest, it is marked
+//!   [`FoundPart::merged`] rather than taken for one part.
+//! - **One part with a waist** (a dumbbell, an elbow) can split like two
+//!   touching parts. `core_fraction` sets how deep a waist must be: at the
+//!   default 0.5, a waist narrower than half the part's widest inscribed
+//!   circle splits it.
+//! - **Pieces that fail the filter** are not returned as parts. When
+//!   splitting would leave a piece below the smallest accepted area, the
+//!   blob stays whole and is marked merged.
+
+use image::{GrayImage, Luma};
+
+use crate::blob::Blob;
+use crate::error::VisionError;
+use crate::label::{brushfire, label_blobs};
+use crate::target::{BlobFilter, ThresholdLevel, part_states};
+use crate::threshold::{Polarity, histogram, otsu_from_histogram};
+
+/// Everything [`find_parts`] needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct PartsConfig {
+    /// Bright parts on a dark table, or dark on bright.
+    pub polarity: Polarity,
+    /// Fixed or automatic threshold level.
+    pub level: ThresholdLevel,
+    /// Size, shape and position filters, applied to the blobs before they
+    /// are split and to the pieces after.
+    pub filter: BlobFilter,
+    /// Split touching parts (default true).
+    pub separate: bool,
+    /// Cores are where the distance to the background is at least this
+    /// fraction of the blob's largest (default 0.5, in `(0, 1)`).
+    pub core_fraction: f64,
+    /// Smallest core that counts as a part's, px (default 20).
+    pub min_core_area: u64,
+    /// A blob that stays whole is marked merged when its area over its
+    /// convex hull's is below this (default 0.8, in `[0, 1]`; 0 never
+    /// marks it). Two equal discs touching at a point have 0.88 and are
+    /// split by their cores; the default marks only blobs much less convex
+    /// than that.
+    pub min_solidity: f64,
+}
+
+impl Default for PartsConfig {
+    fn default() -> Self {
+        Self {
+            polarity: Polarity::default(),
+            level: ThresholdLevel::default(),
+            filter: BlobFilter::default(),
+            separate: true,
+            core_fraction: 0.5,
+            min_core_area: 20,
+            min_solidity: 0.8,
+        }
+    }
+}
+
+impl PartsConfig {
+    /// Checks the parameters.
+    pub fn validate(&self) -> Result<(), VisionError> {
+        self.filter.validate()?;
+        if !(self.core_fraction > 0.0 && self.core_fraction < 1.0) {
+            return Err(VisionError::InvalidParameter {
+                name: "core_fraction",
+                reason: format!("must be in (0, 1), got {}", self.core_fraction),
+            });
+        }
+        if !(0.0..=1.0).contains(&self.min_solidity) {
+            return Err(VisionError::InvalidParameter {
+                name: "min_solidity",
+                reason: format!("must be in [0, 1], got {}", self.min_solidity),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One candidate part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoundPart {
+    /// Its blob features (of the piece, when it was split off a blob).
+    pub blob: Blob,
+    /// Its own mask in the frame: 255 on its pixels, 0 elsewhere.
+    pub mask: GrayImage,
+    /// It was split off a blob of several touching parts; the value is how
+    /// many parts that blob held.
+    pub split_from: Option<usize>,
+    /// It is probably several touching parts that could not be separated
+    /// (see the [module docs](self#limits)): do not grasp it as one.
+    pub merged: bool,
+}
+
+/// Every candidate part of `image`, largest first (ties: raster order of
+/// their first pixel), with touching parts separated where the image
+/// allows (see the [module docs](self)).
+///
+/// # Errors
+/// [`VisionError::EmptyImage`], [`VisionError::InvalidParameter`] (bad
+/// config). No part in view is an empty list, not an error.
+///
+/// ```
+/// use image::{GrayImage, Luma};
+/// use vgr_vision::{PartsConfig, find_parts};
+/// // Two discs of radius 30 that touch, and a third apart.
+/// let frame = GrayImage::from_fn(400, 200, |x, y| {
+///     let inside = |cx: f64, cy: f64| (x as f64 - cx).hypot(y as f64 - cy) <= 30.0;
+///     Luma([if inside(80.0, 100.0) || inside(140.5, 100.0) || inside(300.0, 100.0) { 220 } else { 30 }])
+/// });
+/// let parts = find_parts(&frame, &PartsConfig::default())?;
+/// assert_eq!(parts.len(), 3);
+/// assert_eq!(parts.iter().filter(|p| p.split_from == Some(2)).count(), 2);
+/// assert!(parts.iter().all(|p| !p.merged));
+/// # Ok::<(), vgr_vision::VisionError>(())
+/// ```
+pub fn find_parts(image: &GrayImage, config: &PartsConfig) -> Result<Vec<FoundPart>, VisionError> {
+    config.validate()?;
+    let (w, h) = image.dimensions();
+    if w == 0 || h == 0 {
+        return Err(VisionError::EmptyImage {
+            width: w,
+            height: h,
+        });
+    }
+    let level = match config.level {
+        ThresholdLevel::Fixed(t) => t,
+        ThresholdLevel::Otsu => otsu_from_histogram(&histogram(image)),
+    };
+    let states = part_states(image, config.polarity, level);
+    let mut burnt = states.clone();
+    let mut labels = vec![0u32; states.len()];
+    let blobs = brushfire(&mut burnt, w, h, Some(&mut labels));
+    let mut parts = Vec::new();
+    for blob in &blobs {
+        if !config.filter.accepts(blob) && blob.area <= config.filter.max_area {
+            continue;
+        }
+        let mask = blob_mask(&labels, blob.label, w, h);
+        let pieces = if config.separate {
+            split(&mask, blob, config)
+        } else {
+            Vec::new()
+        };
+        let kept: Vec<FoundPart> = pieces
+            .iter()
+            .filter_map(|piece| {
+                let labelling = label_blobs(piece);
+                let b = labelling.blobs.into_iter().max_by_key(|b| b.area)?;
+                Some(FoundPart {
+                    blob: b,
+                    mask: piece.clone(),
+                    split_from: Some(pieces.len()),
+                    merged: false,
+                })
+            })
+            .collect();
+        if pieces.len() >= 2 && kept.iter().all(|p| config.filter.accepts(&p.blob)) {
+            parts.extend(kept);
+            continue;
+        }
+        if !config.filter.accepts(blob) && blob.area > config.filter.max_area {
+            // Too large for one part and not separable: report it merged.
+            parts.push(FoundPart {
+                blob: blob.clone(),
+                mask,
+                split_from: None,
+                merged: true,
+            });
+            continue;
+        }
+        let merged = pieces.len() >= 2 || solidity(blob, &labels, w) < config.min_solidity;
+        parts.push(FoundPart {
+            blob: blob.clone(),
+            mask,
+            split_from: None,
+            merged,
+        });
+    }
+    parts.sort_by_key(|p| std::cmp::Reverse(p.blob.area));
+    Ok(parts)
+}
+
+/// The mask of label `label`.
+fn blob_mask(labels: &[u32], label: u32, w: u32, h: u32) -> GrayImage {
+    let raw = labels
+        .iter()
+        .map(|&l| if l == label { 255 } else { 0 })
+        .collect();
+    GrayImage::from_raw(w, h, raw).unwrap_or_else(|| GrayImage::new(w, h))
+}
+
+/// The pieces of a blob with two or more cores, or nothing.
+fn split(mask: &GrayImage, blob: &Blob, config: &PartsConfig) -> Vec<GrayImage> {
+    let (w, h) = mask.dimensions();
+    let bb = blob.bbox;
+    // Work in the blob's box with a one-pixel background margin.
+    let (x0, y0) = (bb.left.saturating_sub(1), bb.top.saturating_sub(1));
+    let (x1, y1) = ((bb.right + 1).min(w - 1), (bb.bottom + 1).min(h - 1));
+    let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+    let inside: Vec<bool> = (0..bh)
+        .flat_map(|j| (0..bw).map(move |i| (i, j)))
+        .map(|(i, j)| mask.get_pixel(x0 + i as u32, y0 + j as u32)[0] != 0)
+        .collect();
+    let distance = chamfer(&inside, bw, bh);
+    let max = distance.iter().copied().max().unwrap_or(0);
+    let threshold = (config.core_fraction * f64::from(max)).ceil() as u32;
+    // Label the cores.
+    let mut core_state: Vec<u8> = distance
+        .iter()
+        .map(|&d| u8::from(d >= threshold.max(1)))
+        .collect();
+    let mut core_labels = vec![0u32; bw * bh];
+    let cores = brushfire(
+        &mut core_state,
+        bw as u32,
+        bh as u32,
+        Some(&mut core_labels),
+    );
+    let big: Vec<u32> = cores
+        .iter()
+        .filter(|c| c.area >= config.min_core_area)
+        .map(|c| c.label)
+        .collect();
+    if big.len() < 2 {
+        return Vec::new();
+    }
+    // Keep the big cores' labels (renumbered 1..), drop the small ones.
+    let mut region: Vec<u32> = core_labels
+        .iter()
+        .map(|&l| big.iter().position(|&b| b == l).map_or(0, |k| k as u32 + 1))
+        .collect();
+    grow(&mut region, &inside, &distance, bw, bh);
+    (1..=big.len() as u32)
+        .map(|k| {
+            let mut piece = GrayImage::new(w, h);
+            for j in 0..bh {
+                for i in 0..bw {
+                    if region[j * bw + i] == k {
+                        piece.put_pixel(x0 + i as u32, y0 + j as u32, Luma([255]));
+                    }
+                }
+            }
+            piece
+        })
+        .collect()
+}
+
+/// The 3-4 chamfer distance to the nearest background pixel (off the box
+/// is background), in thirds of a pixel.
+fn chamfer(inside: &[bool], w: usize, h: usize) -> Vec<u32> {
+    const FAR: u32 = u32::MAX / 4;
+    let mut d: Vec<u32> = inside.iter().map(|&i| if i { FAR } else { 0 }).collect();
+    let at = |d: &[u32], i: isize, j: isize| -> u32 {
+        if i < 0 || j < 0 || i >= w as isize || j >= h as isize {
+            0
+        } else {
+            d[j as usize * w + i as usize]
+        }
+    };
+    for j in 0..h as isize {
+        for i in 0..w as isize {
+            let k = j as usize * w + i as usize;
+            if d[k] == 0 {
+                continue;
+            }
+            let v = (at(&d, i - 1, j) + 3)
+                .min(at(&d, i, j - 1) + 3)
+                .min(at(&d, i - 1, j - 1) + 4)
+                .min(at(&d, i + 1, j - 1) + 4);
+            d[k] = d[k].min(v);
+        }
+    }
+    for j in (0..h as isize).rev() {
+        for i in (0..w as isize).rev() {
+            let k = j as usize * w + i as usize;
+            if d[k] == 0 {
+                continue;
+            }
+            let v = (at(&d, i + 1, j) + 3)
+                .min(at(&d, i, j + 1) + 3)
+                .min(at(&d, i + 1, j + 1) + 4)
+                .min(at(&d, i - 1, j + 1) + 4);
+            d[k] = d[k].min(v);
+        }
+    }
+    d
+}
+
+/// Grows the labelled seeds of `region` over `inside`, level by level of
+/// falling `distance`: at each level, pixels next to a labelled one take
+/// its label, breadth first, until the level is used up.
+fn grow(region: &mut [u32], inside: &[bool], distance: &[u32], w: usize, h: usize) {
+    let mut order: Vec<usize> = (0..region.len())
+        .filter(|&k| inside[k] && region[k] == 0)
+        .collect();
+    order.sort_by(|&a, &b| distance[b].cmp(&distance[a]).then(a.cmp(&b)));
+    let neighbours = |k: usize| {
+        let (i, j) = ((k % w) as isize, (k / w) as isize);
+        [
+            (-1, 0),
+            (1, 0),
+            (0, -1),
+            (0, 1),
+            (-1, -1),
+            (1, -1),
+            (-1, 1),
+            (1, 1),
+        ]
+        .into_iter()
+        .map(move |(di, dj)| (i + di, j + dj))
+        .filter(move |&(x, y)| x >= 0 && y >= 0 && x < w as isize && y < h as isize)
+        .map(move |(x, y)| y as usize * w + x as usize)
+    };
+    let mut start = 0;
+    while start < order.len() {
+        let level = distance[order[start]];
+        let end = order[start..]
+            .iter()
+            .position(|&k| distance[k] != level)
+            .map_or(order.len(), |n| start + n);
+        // Breadth first within the level, from the pixels that already
+        // touch a region.
+        let mut queue: std::collections::VecDeque<usize> = order[start..end]
+            .iter()
+            .copied()
+            .filter(|&k| neighbours(k).any(|n| region[n] != 0))
+            .collect();
+        while let Some(k) = queue.pop_front() {
+            if region[k] != 0 {
+                continue;
+            }
+            let Some(label) = neighbours(k).map(|n| region[n]).find(|&l| l != 0) else {
+                continue;
+            };
+            region[k] = label;
+            for n in neighbours(k) {
+                if inside[n] && region[n] == 0 && distance[n] == level {
+                    queue.push_back(n);
+                }
+            }
+        }
+        start = end;
+    }
+    // Pixels no region reached at their level (cut off by smaller
+    // levels) take any labelled neighbour's, in a final sweep.
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for k in 0..region.len() {
+            if inside[k]
+                && region[k] == 0
+                && let Some(l) = neighbours(k).map(|n| region[n]).find(|&l| l != 0)
+            {
+                region[k] = l;
+                changed = true;
+            }
+        }
+    }
+}
+
+/// Area over convex-hull area, the hull taken over the pixels' corners.
+fn solidity(blob: &Blob, labels: &[u32], w: u32) -> f64 {
+    let bb = blob.bbox;
+    let mut corners = Vec::new();
+    for y in bb.top..=bb.bottom {
+        let row = (y as usize) * (w as usize);
+        let xs = (bb.left..=bb.right).filter(|&x| labels[row + x as usize] == blob.label);
+        // Each row's extreme pixels carry the hull.
+        let (first, last) = xs.fold((None, None), |(f, _), x| (f.or(Some(x)), Some(x)));
+        if let (Some(a), Some(b)) = (first, last) {
+            let (y0, y1) = (f64::from(y), f64::from(y) + 1.0);
+            corners.extend([
+                (f64::from(a), y0),
+                (f64::from(a), y1),
+                (f64::from(b) + 1.0, y0),
+                (f64::from(b) + 1.0, y1),
+            ]);
+        }
+    }
+    let hull = convex_hull(corners);
+    let area: f64 = hull
+        .iter()
+        .zip(hull.iter().cycle().skip(1))
+        .map(|(p, q)| p.0 * q.1 - q.0 * p.1)
+        .sum::<f64>()
+        .abs()
+        / 2.0;
+    if area > 0.0 {
+        (blob.area as f64 / area).min(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// Andrew's monotone chain.
+fn convex_hull(mut points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    points.dedup();
+    if points.len() < 3 {
+        return points;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(points.len() * 2);
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(points.iter())
+        } else {
+            Box::new(points.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}

@@ -91,6 +91,7 @@ mod parts;
 mod raster;
 mod render;
 mod state;
+mod tray;
 mod world;
 
 pub use cell::{SimArm, SimCamera, SimCell, SimGripper};
@@ -103,6 +104,7 @@ pub use geometry::{Outline, P2};
 pub use grasp::{GraspReason, GraspReport};
 pub use parts::{LibraryPart, Part, PartClass};
 pub use state::{PartId, PartLocation, PartPose, PartState};
+pub use tray::{MAX_TRAY_PARTS, TOUCH_GAP_MM, Tray, TrayConfig, TrayPart, lay_out_tray};
 
 // The README's examples run as doctests, so the README stays true.
 #[cfg(doctest)]

@@ -1,6 +1,11 @@
+use std::sync::Mutex;
+
 use image::GrayImage;
-use vgr_kinematics::ImageState;
-use vgr_vision::{SideGapConfig, TargetConfig, VisionError, find_target, measure_side_gap};
+use vgr_kinematics::{ImageState, PinholeCamera, WorldPose};
+use vgr_vision::{
+    PartsConfig, SideGapConfig, TargetConfig, VisionError, find_parts, find_target,
+    measure_side_gap,
+};
 
 /// Turns one eye-in-hand frame and one side-camera frame into the image
 /// state the positioner regulates.
@@ -8,11 +13,34 @@ pub trait StateEstimator {
     /// The image state, or why it could not be measured (no target, a
     /// clipped gripper, an unusable image).
     fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError>;
+
+    /// [`StateEstimator::estimate`] for frames taken with the tool at
+    /// `pose`; the positioning loop calls this one. By default the pose is
+    /// not needed; an estimator that tracks a part in the world (the
+    /// [`TrackingEstimator`]) uses it.
+    fn estimate_at(
+        &self,
+        eye: &GrayImage,
+        side: &GrayImage,
+        pose: &WorldPose,
+    ) -> Result<ImageState, VisionError> {
+        let _ = pose;
+        self.estimate(eye, side)
+    }
 }
 
 impl<T: StateEstimator + ?Sized> StateEstimator for &T {
     fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError> {
         (**self).estimate(eye, side)
+    }
+
+    fn estimate_at(
+        &self,
+        eye: &GrayImage,
+        side: &GrayImage,
+        pose: &WorldPose,
+    ) -> Result<ImageState, VisionError> {
+        (**self).estimate_at(eye, side, pose)
     }
 }
 
@@ -52,5 +80,105 @@ impl StateEstimator for VisionEstimator {
         let gap = measure_side_gap(side, &self.side)?;
         let (u, v) = target.blob.centroid;
         Ok(ImageState::new(u, v, gap.w, -target.blob.orientation))
+    }
+}
+
+/// Keeps to one part among several in view (a tray): each frame, of the
+/// parts [`find_parts`] finds, the one whose centroid, back-projected onto
+/// the plane `z = plane_z` from the pose the frame was taken at, lies
+/// nearest the tracked part's position on the table; that position then
+/// follows the part. Not the largest part, nor the one nearest the image
+/// centre: a neighbour that the first move brings closer to the centre is
+/// not taken for the part.
+///
+/// World positions do not move with the camera, so no motion has to be
+/// predicted. The back-projection uses the nominal eye camera; its error
+/// (a mount offset, the parts' heights differing from `plane_z`) shifts
+/// every part alike and grows slowly over the run, which the per-frame
+/// update absorbs. A part farther than `gate_mm` from the track is never
+/// taken for it (the target is then lost, not swapped).
+#[derive(Debug)]
+pub struct TrackingEstimator {
+    /// How the parts are found in the eye-in-hand frame.
+    pub parts: PartsConfig,
+    /// How the side-camera gap is measured.
+    pub side: SideGapConfig,
+    /// The nominal eye camera, for the back-projection.
+    pub camera: PinholeCamera,
+    /// The height the parts' centroids are back-projected to, mm.
+    pub plane_z: f64,
+    /// The largest distance, mm, between the track and a part taken for it.
+    pub gate_mm: f64,
+    track: Mutex<[f64; 2]>,
+}
+
+impl TrackingEstimator {
+    /// Tracks the part at `(x, y)` on the table (world mm, e.g. a survey
+    /// frame's centroid back-projected with [`TrackingEstimator::locate`]);
+    /// parts found as [`VisionEstimator`]'s default target is (up to
+    /// 150 000 px), tops near 50 mm, a 35 mm gate.
+    pub fn new(at: [f64; 2], camera: PinholeCamera) -> Self {
+        let mut parts = PartsConfig::default();
+        parts.filter.max_area = 150_000;
+        Self {
+            parts,
+            side: SideGapConfig::default(),
+            camera,
+            plane_z: 50.0,
+            gate_mm: 35.0,
+            track: Mutex::new(at),
+        }
+    }
+
+    /// Where the tracked part is now, world mm.
+    pub fn position(&self) -> [f64; 2] {
+        *self.track.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Where the pixel `(u, v)` of a frame taken at `pose` lies on the
+    /// plane `z = plane_z`, world mm.
+    pub fn locate(&self, pose: &WorldPose, (u, v): (f64, f64)) -> Result<[f64; 2], VisionError> {
+        let p = self
+            .camera
+            .backproject_to_plane(pose, u, v, self.plane_z)
+            .map_err(|e| VisionError::InvalidParameter {
+                name: "pose",
+                reason: format!("cannot back-project onto z = {}: {e}", self.plane_z),
+            })?;
+        Ok([p.x, p.y])
+    }
+}
+
+impl StateEstimator for TrackingEstimator {
+    /// Without the pose the part cannot be told from its neighbours:
+    /// always an error ([`StateEstimator::estimate_at`] is the estimate).
+    fn estimate(&self, _: &GrayImage, _: &GrayImage) -> Result<ImageState, VisionError> {
+        Err(VisionError::InvalidParameter {
+            name: "pose",
+            reason: "a tracking estimate needs the pose the frames were taken at".into(),
+        })
+    }
+
+    fn estimate_at(
+        &self,
+        eye: &GrayImage,
+        side: &GrayImage,
+        pose: &WorldPose,
+    ) -> Result<ImageState, VisionError> {
+        let found = find_parts(eye, &self.parts)?;
+        let track = self.position();
+        let mut best: Option<(f64, [f64; 2], &vgr_vision::FoundPart)> = None;
+        for part in found.iter().filter(|p| !p.merged) {
+            let at = self.locate(pose, part.blob.centroid)?;
+            let d = (at[0] - track[0]).hypot(at[1] - track[1]);
+            if d <= self.gate_mm && best.as_ref().is_none_or(|b| d < b.0) {
+                best = Some((d, at, part));
+            }
+        }
+        let (_, at, part) = best.ok_or(VisionError::NoTarget { blobs: found.len() })?;
+        let gap = measure_side_gap(side, &self.side)?;
+        *self.track.lock().unwrap_or_else(|e| e.into_inner()) = at;
+        let (u, v) = part.blob.centroid;
+        Ok(ImageState::new(u, v, gap.w, -part.blob.orientation))
     }
 }

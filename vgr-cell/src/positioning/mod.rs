@@ -13,5 +13,5 @@
 mod estimate;
 mod run;
 
-pub use estimate::{StateEstimator, VisionEstimator};
+pub use estimate::{StateEstimator, TrackingEstimator, VisionEstimator};
 pub use run::{CycleTime, FrameView, Positioner, PositioningRun, RunObserver};

@@ -296,13 +296,14 @@ impl Positioner {
         &self,
         devices: &mut Devices<E, S, A, G>,
     ) -> Result<(Frame, Frame, Result<ImageState, VisionError>), Error> {
-        self.measure_observed(devices, &mut FramesOnly(|_: FrameView<'_>| {}))
+        self.measure_observed(devices, &mut FramesOnly(|_: FrameView<'_>| {}), None)
     }
 
     fn measure_observed<E: Camera, S: Camera, A, G>(
         &self,
         devices: &mut Devices<E, S, A, G>,
         observer: &mut impl RunObserver,
+        pose: Option<&WorldPose>,
     ) -> Result<(Frame, Frame, Result<ImageState, VisionError>), Error> {
         let eye = capture_retrying(
             &mut devices.eye,
@@ -316,7 +317,10 @@ impl Positioner {
             self.capture_retries,
             || observer.frame_dropped(Device::SideCamera),
         )?;
-        let state = self.estimator.estimate(&eye.image, &side.image);
+        let state = match pose {
+            Some(pose) => self.estimator.estimate_at(&eye.image, &side.image, pose),
+            None => self.estimator.estimate(&eye.image, &side.image),
+        };
         Ok((eye, side, state))
     }
 
@@ -408,7 +412,7 @@ impl Positioner {
             let pose = devices.pose()?;
             let mut attempt = 0;
             let state = loop {
-                let (eye, side, state) = self.measure_observed(devices, observer)?;
+                let (eye, side, state) = self.measure_observed(devices, observer, Some(&pose))?;
                 match eye.timestamp {
                     Some(stamp) => {
                         let start = *clock_start.get_or_insert(stamp);

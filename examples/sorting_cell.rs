@@ -3,7 +3,7 @@
 //! ```sh
 //! cargo run --release --example sorting_cell -- [--seed N] [--parts N]
 //!     [--strategy visual-servo|look-and-move|neural] [--config FILE] [--out DIR]
-//!     [--record run.mcap]
+//!     [--record run.mcap] [--tray N [--trays K] [--json]]
 //! ```
 //!
 //! Calibrates (the linear grid and the network's two-box set, recorded on a
@@ -28,7 +28,10 @@ use vgr::drivers::record::{CameraRole, Recorded, Recorder};
 use vgr::hal::{Arm, Camera, Gripper};
 use vgr::scenarios::{Scenario, approach_move, random_scenarios, sim_devices, thesis_scenarios};
 use vgr::servo::Strategy;
-use vgr::sim::{LibraryPart, Nudge, PartPose, SimArm, SimCamera, SimCell, SimConfig, SimGripper};
+use vgr::sim::{
+    LibraryPart, Nudge, PartPose, SimArm, SimCamera, SimCell, SimConfig, SimGripper, TrayConfig,
+};
+use vgr::trays::run_tray;
 
 #[path = "support/table.rs"]
 mod table;
@@ -79,6 +82,16 @@ struct Args {
     /// MCAP file; `cargo run --release --example replay -- FILE` re-runs it.
     #[arg(long)]
     record: Option<PathBuf>,
+    /// Clear seeded trays of this many parts instead (issue 15), scored
+    /// against the simulator's world.
+    #[arg(long)]
+    tray: Option<usize>,
+    /// How many trays, with `--tray`.
+    #[arg(long, default_value_t = 20)]
+    trays: u64,
+    /// With `--tray`: print one JSON object with the totals.
+    #[arg(long)]
+    json: bool,
 }
 
 fn main() -> std::process::ExitCode {
@@ -118,6 +131,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let calibration = models.calibration();
     if config.motion.grasp_correction_mm == [0.0, 0.0] {
         config.motion.grasp_correction_mm = grasp_correction_on(&sim, &config)?;
+    }
+    if let Some(parts) = args.tray {
+        return run_trays(&args, parts, &sim, &config, &calibration);
     }
     let rows = match &args.record {
         Some(path) => {
@@ -162,6 +178,88 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     };
     print_table(&rows);
     log::info!("wall time {:.2} s", wall.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// `--tray N`: seeded trays of `parts` parts, each cleared by a fresh cell
+/// and scored against the simulator's world.
+fn run_trays(
+    args: &Args,
+    parts: usize,
+    sim: &SimCell,
+    config: &CellConfig,
+    calibration: &Calibration,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let tray = TrayConfig {
+        parts,
+        ..TrayConfig::default()
+    };
+    let (mut total, mut sorted, mut correct, mut first, mut collisions, mut left, mut unaccounted) =
+        (0, 0, 0, 0, 0, 0, 0);
+    if !args.json {
+        println!(
+            "{:<5} {:>5} {:>6} {:>7} {:>9} {:>10} {:>4} {:>11} {:>6}",
+            "tray",
+            "parts",
+            "sorted",
+            "correct",
+            "first try",
+            "collisions",
+            "left",
+            "unaccounted",
+            "cycles"
+        );
+    }
+    for k in 0..args.trays {
+        let score = run_tray(sim, &tray, args.seed.wrapping_add(k), config, calibration)?;
+        if !args.json {
+            println!(
+                "{:<5} {:>5} {:>6} {:>7} {:>9} {:>10} {:>4} {:>11} {:>6}",
+                k,
+                score.parts,
+                score.sorted,
+                score.correct,
+                score.first_try,
+                score.neighbour_collisions,
+                score.record.left.len(),
+                score.unaccounted,
+                score.record.cycles.len()
+            );
+        }
+        total += score.parts;
+        sorted += score.sorted;
+        correct += score.correct;
+        first += score.first_try;
+        collisions += score.neighbour_collisions;
+        left += score.record.left.len();
+        unaccounted += score.unaccounted;
+    }
+    let fraction = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "trays": args.trays,
+                "parts": total,
+                "sorted": fraction(sorted, total),
+                "first_try_grasps": fraction(first, sorted),
+                "neighbour_collisions": collisions,
+                "accuracy": fraction(correct, sorted),
+                "left": left,
+                "unaccounted": unaccounted,
+            })
+        );
+    } else {
+        println!();
+        println!(
+            "{} trays, {total} parts: sorted {sorted} ({:.1} %), first-try grasps {first} of the sorted ({:.1} %), \
+             accuracy {correct}/{sorted} ({:.1} %), neighbour collisions {collisions}, left {left} (each with its reason), unaccounted {unaccounted}",
+            args.trays,
+            100.0 * fraction(sorted, total),
+            100.0 * fraction(first, sorted),
+            100.0 * fraction(correct, sorted),
+        );
+    }
     Ok(())
 }
 

@@ -37,6 +37,8 @@ pub use vgr_vision as vision;
 pub mod campaign;
 #[cfg(feature = "sim")]
 pub mod scenarios;
+#[cfg(feature = "sim")]
+pub mod trays;
 
 // The README's examples run as doctests, so the README stays true.
 #[cfg(doctest)]

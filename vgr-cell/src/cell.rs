@@ -132,6 +132,16 @@ where
     /// sequence picture).
     #[must_use = "the record says how the cycle ended"]
     pub fn sort_one_observed(&mut self, observer: &mut dyn CycleObserver) -> PartRecord {
+        self.run_cycle(observer, None).0
+    }
+
+    /// One cycle, for a single part or (with `tray`) a tray's next part;
+    /// gives the tray state back with what the survey saw and chose.
+    pub(crate) fn run_cycle(
+        &mut self,
+        observer: &mut dyn CycleObserver,
+        tray: Option<cycle::TrayCycle>,
+    ) -> (PartRecord, Option<cycle::TrayCycle>) {
         let start = self.clock.as_mut().map(|c| c());
         let index = self.next_index;
         self.next_index += 1;
@@ -144,18 +154,20 @@ where
             record: PartRecord::new(index),
             stage: Stage::Start,
             holding: false,
+            tray,
         };
         let outcome = match cycle.run() {
             Ok(grade) => CycleOutcome::Sorted { grade },
             Err(outcome) => outcome,
         };
         let safe = cycle.make_safe();
+        let tray = cycle.tray.take();
         let mut record = cycle.record;
         record.outcome = outcome;
         record.safe = safe;
         if let (Some(t0), Some(clock)) = (start, self.clock.as_mut()) {
             record.time_s = Some(clock() - t0);
         }
-        record
+        (record, tray)
     }
 }

@@ -46,6 +46,56 @@ pub struct CellConfig {
     pub envelope: Envelope,
     /// How often the cell retries a step before it gives up.
     pub retries: RetryConfig,
+    /// Clearing a tray of several parts ([`SortingCell::clear_table`](crate::SortingCell::clear_table)).
+    pub tray: TrayPolicy,
+}
+
+/// Which part of a tray the cell takes next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum PickOrder {
+    /// The part farthest from its nearest neighbour first (default): its
+    /// grasp has the most room, and taking it changes least what the next
+    /// grasps can reach.
+    #[default]
+    MostIsolated,
+    /// The part nearest the centre of the survey view first: the shortest
+    /// moves.
+    Nearest,
+    /// The largest part first.
+    Largest,
+}
+
+/// How the cell clears a tray.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct TrayPolicy {
+    /// Which part next. Default [`PickOrder::MostIsolated`].
+    pub order: PickOrder,
+    /// Clearance kept between the fingers and any neighbour, mm (the
+    /// neighbours' mask is grown by it before planning). Default 4.
+    pub clearance_mm: f64,
+    /// Most cycles one tray may take, at most [`MAX_TRAY_CYCLES`]: a part
+    /// that cannot be cleared is left, not tried for ever. Default 40.
+    pub max_cycles: u32,
+    /// A part the cell failed to sort is tried again this many times before
+    /// it is left with its reason. Default 1.
+    pub retries_per_part: u32,
+}
+
+/// Most cycles a tray may take.
+pub const MAX_TRAY_CYCLES: u32 = 200;
+
+impl Default for TrayPolicy {
+    fn default() -> Self {
+        Self {
+            order: PickOrder::MostIsolated,
+            clearance_mm: 4.0,
+            max_cycles: 40,
+            retries_per_part: 1,
+        }
+    }
 }
 
 impl Default for CellConfig {
@@ -64,6 +114,7 @@ impl Default for CellConfig {
             classifier: ClassifierConfig::default(),
             envelope: CellConfig::default_envelope(),
             retries: RetryConfig::default(),
+            tray: TrayPolicy::default(),
         }
     }
 }
@@ -543,6 +594,14 @@ impl CellConfig {
             self.retries.grasp_attempts,
             MAX_GRASP_ATTEMPTS,
         )?;
+        at_most("tray.max_cycles", self.tray.max_cycles, MAX_TRAY_CYCLES)?;
+        at_most("tray.retries_per_part", self.tray.retries_per_part, 10)?;
+        if !(self.tray.clearance_mm.is_finite() && (0.0..=20.0).contains(&self.tray.clearance_mm)) {
+            return Err(Error::config(
+                "tray.clearance_mm",
+                format!("must be within 0..=20 mm, got {}", self.tray.clearance_mm),
+            ));
+        }
         for (name, bin) in [
             ("bins.accept.half_size_mm", self.bins.accept),
             ("bins.reject.half_size_mm", self.bins.reject),

@@ -22,7 +22,7 @@ use crate::geometry::{GraspPose, grasp_pose, nearest_equivalent};
 use crate::observer::{CycleObserver, FrameKind};
 use crate::perception::{self, Look, Planned};
 use crate::position::position;
-use crate::positioning::{FrameView, RunObserver};
+use crate::positioning::{FrameView, RunObserver, TrackingEstimator};
 use crate::record::{
     CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartFate, PartRecord, SafeState,
     Stage, Station,
@@ -45,7 +45,23 @@ pub(crate) struct Cycle<'c, E, S, A, G> {
     pub(crate) stage: Stage,
     /// The gripper reported holding the part and has not let go of it.
     pub(crate) holding: bool,
+    /// For a cycle of [`SortingCell::clear_table`](crate::SortingCell::clear_table):
+    /// which parts not to choose, and the chosen one's tracker.
+    pub(crate) tray: Option<TrayCycle>,
 }
+
+/// What a tray cycle knows beyond a single part's.
+pub(crate) struct TrayCycle {
+    /// Table positions not to choose (parts the cell gave up on), world mm.
+    pub(crate) exclude: Vec<[f64; 2]>,
+    /// The chosen part's tracker, once the survey has chosen one.
+    pub(crate) tracker: Option<Arc<TrackingEstimator>>,
+    /// Blobs of touching parts the survey could not separate, world mm.
+    pub(crate) merged: Vec<[f64; 2]>,
+}
+
+/// A part the survey skips when it lies this near an excluded position, mm.
+const EXCLUDE_RADIUS_MM: f64 = 40.0;
 
 /// The positioning run's observer inside a cycle: frames to the cycle's
 /// observer, dropped frames and the trace of an interrupted run into the
@@ -175,8 +191,12 @@ where
         Ok(grade)
     }
 
-    /// Looks at home, then along the search pattern, until a part is in view.
+    /// Looks at home, then along the search pattern, until a part is in view
+    /// (for a tray: until a part it may choose is, and chooses it).
     fn find(&mut self) -> Result<(), CycleOutcome> {
+        if self.tray.is_some() {
+            return self.survey();
+        }
         let frame = self.capture_eye()?;
         if self.look(&frame)?.is_some() {
             self.observer.frame(FrameKind::Found, &frame.image);
@@ -199,6 +219,140 @@ where
         })
     }
 
+    /// A tray's survey: at home, then along the search pattern, the first
+    /// view with a part the cell may choose; the part is chosen by
+    /// `tray.order` and tracked from there.
+    fn survey(&mut self) -> Result<(), CycleOutcome> {
+        let c = self.config;
+        let mut views = vec![None];
+        views.extend(
+            search_poses(&c.motion.home, &c.search, &c.envelope)
+                .into_iter()
+                .map(Some),
+        );
+        for view in views {
+            if let Some(pose) = view {
+                self.move_to(pose, Station::SearchPose)?;
+                self.record.search_poses += 1;
+            }
+            let frame = self.capture_eye()?;
+            let pose = self.arm_pose()?;
+            if let Some(tracker) = self.choose(&frame, &pose)? {
+                if let Some(pose) = view {
+                    self.record.events.push(Event::FoundBySearch { pose });
+                }
+                self.observer.frame(FrameKind::Found, &frame.image);
+                if let Some(tray) = &mut self.tray {
+                    tray.tracker = Some(Arc::new(tracker));
+                }
+                return Ok(());
+            }
+        }
+        Err(CycleOutcome::NoPart {
+            poses_searched: self.record.search_poses,
+        })
+    }
+
+    /// The part of `frame` (taken at `pose`) the tray's order picks, as a
+    /// tracker on it; `None` when no part may be chosen.
+    fn choose(
+        &mut self,
+        frame: &Frame,
+        pose: &WorldPose,
+    ) -> Result<Option<TrackingEstimator>, CycleOutcome> {
+        let c = self.config;
+        let parts = vgr_vision::find_parts(&frame.image, &perception::parts_config(&c.vision))
+            .map_err(|e| self.vision_fault(e.into()))?;
+        let mut tracker = TrackingEstimator::new([0.0, 0.0], c.eye_camera);
+        tracker.parts = perception::parts_config(&c.vision);
+        tracker.side = c.vision.side;
+        let located: Vec<[f64; 2]> = parts
+            .iter()
+            .map(|p| tracker.locate(pose, p.blob.centroid))
+            .collect::<Result<_, _>>()
+            .map_err(|e| self.vision_fault(e.into()))?;
+        let exclude = self
+            .tray
+            .as_ref()
+            .map(|t| t.exclude.clone())
+            .unwrap_or_default();
+        let near_excluded = |at: &[f64; 2]| {
+            exclude
+                .iter()
+                .any(|e| (e[0] - at[0]).hypot(e[1] - at[1]) < EXCLUDE_RADIUS_MM)
+        };
+        if let Some(tray) = &mut self.tray {
+            for (p, at) in parts.iter().zip(&located) {
+                if p.merged
+                    && !tray
+                        .merged
+                        .iter()
+                        .any(|m| (m[0] - at[0]).hypot(m[1] - at[1]) < EXCLUDE_RADIUS_MM)
+                {
+                    tray.merged.push(*at);
+                }
+            }
+        }
+        let isolation = |i: usize| {
+            located
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, b)| (b[0] - located[i][0]).hypot(b[1] - located[i][1]))
+                .fold(f64::INFINITY, f64::min)
+        };
+        // The side camera measures the height of the part under the tool
+        // as the top of the largest blob below the gripper in its view: a
+        // part nearer it (smaller x) that overlaps our part's y range hides
+        // it. Parts with a clear side view go first; the others clear as
+        // the parts in front of them are taken.
+        let mm_per_px = {
+            let depth = c.eye_camera.position_in_world(pose).z - tracker.plane_z;
+            depth.max(1.0) / c.eye_camera.focal_px
+        };
+        let radius =
+            |i: usize| (parts[i].blob.area as f64 / std::f64::consts::PI).sqrt() * mm_per_px;
+        let side_clear = |i: usize| {
+            (0..parts.len()).all(|j| {
+                j == i
+                    || located[j][0] >= located[i][0]
+                    || (located[j][1] - located[i][1]).abs() > radius(i) + radius(j)
+            })
+        };
+        let (cx, cy) = (c.eye_camera.cx, c.eye_camera.cy);
+        let score = |i: usize| -> f64 {
+            let p = &parts[i];
+            match c.tray.order {
+                crate::config::PickOrder::MostIsolated => isolation(i),
+                crate::config::PickOrder::Nearest => {
+                    -(p.blob.centroid.0 - cx).hypot(p.blob.centroid.1 - cy)
+                }
+                crate::config::PickOrder::Largest => p.blob.area as f64,
+            }
+        };
+        let choosable: Vec<usize> = (0..parts.len())
+            .filter(|&i| {
+                !parts[i].merged && !parts[i].blob.touches_border && !near_excluded(&located[i])
+            })
+            .collect();
+        let clear: Vec<usize> = choosable
+            .iter()
+            .copied()
+            .filter(|&i| side_clear(i))
+            .collect();
+        let pool = if clear.is_empty() { &choosable } else { &clear };
+        let best = pool
+            .iter()
+            .copied()
+            .max_by(|&a, &b| score(a).total_cmp(&score(b)));
+        Ok(best.map(|i| {
+            let mut chosen = TrackingEstimator::new(located[i], c.eye_camera);
+            chosen.parts = tracker.parts;
+            chosen.side = tracker.side;
+            chosen
+        }))
+    }
+
     fn look(&self, frame: &Frame) -> Result<Option<Look>, CycleOutcome> {
         perception::look(&frame.image, &self.config.vision).map_err(|e| self.vision_fault(e.into()))
     }
@@ -210,7 +364,14 @@ where
             events: &mut self.record.events,
             trace: &mut self.record.positioning,
         };
-        let positioned = position(self.devices, self.config, self.calibration, observer);
+        let tracker = self.tray.as_ref().and_then(|t| t.tracker.clone());
+        let positioned = position(
+            self.devices,
+            self.config,
+            self.calibration,
+            observer,
+            tracker,
+        );
         if positioned.trace.is_some() {
             self.record.positioning = positioned.trace;
         }
@@ -244,9 +405,15 @@ where
         if retry && self.config.grasping.retry_all_levels {
             planner.early_stop = false;
         }
-        let planned =
-            perception::observe_and_plan(&eye.image, &side.image, &pose, self.config, &planner)
-                .map_err(|e| self.vision_fault(e))?;
+        let planned = perception::observe_and_plan(
+            &eye.image,
+            &side.image,
+            &pose,
+            self.config,
+            &planner,
+            self.tray.as_ref().and_then(|t| t.tracker.as_deref()),
+        )
+        .map_err(|e| self.vision_fault(e))?;
         let Some(planned) = planned else {
             return Err(CycleOutcome::PartLost { stage: self.stage });
         };

@@ -70,6 +70,7 @@ mod record;
 #[cfg(feature = "mcap")]
 pub mod recording;
 mod search;
+mod tray;
 
 pub use calibration::{
     Calibration, CalibrationModels, CalibrationPlan, CalibrationReport, GridSpec, ReferenceSearch,
@@ -81,7 +82,8 @@ pub use classify::{Grade, classify};
 pub use config::{
     BinConfig, BinsConfig, CellConfig, ClassifierConfig, DEFAULT_BIN_HALF_SIZE_MM, GraspingConfig,
     GripperConfig, MAX_CAPTURE_RETRIES, MAX_GRASP_ATTEMPTS, MAX_LOST_RETRIES, MAX_SEARCH_RINGS,
-    MotionConfig, PositioningConfig, RetryConfig, SearchConfig, VisionConfig,
+    MAX_TRAY_CYCLES, MotionConfig, PickOrder, PositioningConfig, RetryConfig, SearchConfig,
+    TrayPolicy, VisionConfig,
 };
 pub use devices::Devices;
 pub use error::{Device, Error};
@@ -95,6 +97,7 @@ pub use record::{
     PartRecord, SafeState, Stage, Station,
 };
 pub use search::search_poses;
+pub use tray::{LeftPart, LeftReason, TrayEnd, TrayRecord};
 pub use vgr_servo::Envelope;
 
 // The README's examples run as doctests, so the README stays true.

@@ -3,11 +3,14 @@
 //! and the grasp plan.
 
 use image::GrayImage;
-use vgr_grasp::{Gripper, PlanReport, plan_grasp};
+use vgr_grasp::{Gripper, Obstacles, PlanReport, plan_grasp, plan_grasp_among};
 use vgr_kinematics::WorldPose;
 use vgr_vision::{
-    VisionError, boundary_image, fill_holes, find_target, label_blobs, measure_side_gap,
+    PartsConfig, VisionError, boundary_image, fill_holes, find_parts, find_target, label_blobs,
+    measure_side_gap,
 };
+
+use crate::positioning::TrackingEstimator;
 
 use crate::config::{CellConfig, VisionConfig};
 use crate::error::Error;
@@ -57,6 +60,32 @@ pub fn compactness_of_mask(mask: &GrayImage) -> Option<f64> {
         .map(|b| b.compactness())
 }
 
+/// The [`PartsConfig`] that finds parts as the cell's target finder does:
+/// its polarity, threshold level and filter.
+pub(crate) fn parts_config(vision: &VisionConfig) -> PartsConfig {
+    PartsConfig {
+        polarity: vision.target.polarity,
+        level: vision.target.level,
+        filter: vision.target.filter,
+        ..PartsConfig::default()
+    }
+}
+
+/// Everything in `image` the target finder's threshold calls part, except
+/// the pixels of `part`: the neighbours, whatever their size.
+fn foreground_except(image: &GrayImage, vision: &VisionConfig, part: &GrayImage) -> GrayImage {
+    let level = match vision.target.level {
+        vgr_vision::ThresholdLevel::Fixed(t) => t,
+        vgr_vision::ThresholdLevel::Otsu => vgr_vision::otsu_level(image),
+    };
+    let polarity = vision.target.polarity;
+    GrayImage::from_fn(image.width(), image.height(), |x, y| {
+        let own = part.get_pixel_checked(x, y).is_some_and(|p| p[0] != 0);
+        let fg = polarity.is_part(image.get_pixel(x, y)[0], level);
+        image::Luma([if fg && !own { 255 } else { 0 }])
+    })
+}
+
 /// Everything measured and planned at the grasp height.
 #[derive(Debug, Clone)]
 pub(crate) struct Planned {
@@ -68,24 +97,39 @@ pub(crate) struct Planned {
 
 /// Measures the part at `pose` and plans a grasp on it: `Ok(None)` when the
 /// eye camera does not see it.
+///
+/// With `tracker` (a tray's part), the part is the one the tracker follows
+/// (see [`TrackingEstimator`]), and everything else in the frame is an
+/// obstacle the fingers keep `tray.clearance_mm` away from.
 pub(crate) fn observe_and_plan(
     eye: &GrayImage,
     side: &GrayImage,
     pose: &WorldPose,
     config: &CellConfig,
     planner: &vgr_grasp::PlannerConfig,
+    tracker: Option<&TrackingEstimator>,
 ) -> Result<Option<Planned>, Error> {
-    let target = match find_target(eye, &config.vision.target) {
-        Ok(t) => t,
-        Err(VisionError::NoTarget { .. }) => return Ok(None),
-        Err(e) => return Err(e.into()),
+    let (part_mask, neighbours) = match tracker {
+        None => match find_target(eye, &config.vision.target) {
+            Ok(t) => (t.mask(eye)?, None),
+            Err(VisionError::NoTarget { .. }) => return Ok(None),
+            Err(e) => return Err(e.into()),
+        },
+        Some(tracker) => {
+            let parts = find_parts(eye, &parts_config(&config.vision))?;
+            let Some(part) = tracker.nearest(&parts, pose)? else {
+                return Ok(None);
+            };
+            let neighbours = foreground_except(eye, &config.vision, &part.mask);
+            (part.mask.clone(), Some(neighbours))
+        }
     };
     let gap = measure_side_gap(side, &config.vision.side)?;
     let part_top_mm = part_top_height(&config.side_camera, &config.eye_camera, pose, gap.w)?;
     let px_per_mm = px_per_mm_at_plane(&config.eye_camera, pose, part_top_mm)?;
     let gripper = config.gripper.planner_gripper(px_per_mm);
     // The planner and the classifier see the outline: holes filled (§3.3).
-    let mask = fill_holes(&target.mask(eye)?);
+    let mask = fill_holes(&part_mask);
     let labelling = label_blobs(&mask);
     let blob = labelling
         .blobs
@@ -93,7 +137,14 @@ pub(crate) fn observe_and_plan(
         .max_by_key(|b| b.area)
         .ok_or(VisionError::NoTarget { blobs: 0 })?;
     let boundary = boundary_image(&mask, &config.vision.shell)?;
-    let plan = plan_grasp(&boundary, blob.centroid, &gripper, planner)?;
+    let plan = match &neighbours {
+        None => plan_grasp(&boundary, blob.centroid, &gripper, planner)?,
+        Some(neighbours) => {
+            let clearance = (config.tray.clearance_mm * px_per_mm).ceil() as u32;
+            let obstacles = Obstacles::from_mask(neighbours, clearance);
+            plan_grasp_among(&boundary, blob.centroid, &gripper, planner, &obstacles)?
+        }
+    };
     Ok(Some(Planned {
         measurement: PartMeasurement {
             pose: *pose,

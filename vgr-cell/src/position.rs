@@ -2,6 +2,8 @@
 //! [`Positioner`] the configuration describes, with every frame and every
 //! dropped frame handed to the observer.
 
+use std::sync::Arc;
+
 use vgr_hal::{Arm, Camera};
 use vgr_kinematics::ServoGeometry;
 use vgr_servo::{PositioningOutcome, RunTrace};
@@ -11,13 +13,31 @@ use crate::calibration::Calibration;
 use crate::config::CellConfig;
 use crate::devices::Devices;
 use crate::error::Error;
-use crate::positioning::{Positioner, RunObserver, VisionEstimator};
+use crate::positioning::{
+    Positioner, RunObserver, StateEstimator, TrackingEstimator, VisionEstimator,
+};
 
 impl CellConfig {
     /// The positioner this configuration describes, with `calibration`'s
     /// models: the strategy, gains and servo limits of `positioning`, the
     /// nominal cameras' geometry, the vision of `vision`, the retry counts.
     pub fn positioner(&self, calibration: &Calibration) -> Result<Positioner, Error> {
+        self.positioner_with(
+            calibration,
+            VisionEstimator {
+                eye: self.vision.target,
+                side: self.vision.side,
+            },
+        )
+    }
+
+    /// [`CellConfig::positioner`] with another estimator (the
+    /// [`TrackingEstimator`] of a tray's part).
+    pub fn positioner_with(
+        &self,
+        calibration: &Calibration,
+        estimator: impl StateEstimator + Send + Sync + 'static,
+    ) -> Result<Positioner, Error> {
         let p = &self.positioning;
         // The side-camera scale at the work area: world x = 0, where the parts lie.
         let geometry = ServoGeometry::from_cameras(
@@ -25,16 +45,9 @@ impl CellConfig {
             &self.side_camera,
             -self.side_camera.position[0],
         )?;
-        let mut positioner = Positioner::new(
-            p.strategy,
-            geometry,
-            VisionEstimator {
-                eye: self.vision.target,
-                side: self.vision.side,
-            },
-        )
-        .with_config(p.servo)
-        .with_calibration(calibration);
+        let mut positioner = Positioner::new(p.strategy, geometry, estimator)
+            .with_config(p.servo)
+            .with_calibration(calibration);
         if let Some(gains) = p.gains {
             positioner = positioner.with_gains(gains);
         }
@@ -63,8 +76,13 @@ pub(crate) fn position<E: Camera, S: Camera, A: Arm, G>(
     config: &CellConfig,
     calibration: &Calibration,
     observer: impl RunObserver,
+    tracker: Option<Arc<TrackingEstimator>>,
 ) -> Positioned {
-    let positioner = match config.positioner(calibration) {
+    let positioner = match tracker {
+        Some(t) => config.positioner_with(calibration, t),
+        None => config.positioner(calibration),
+    };
+    let positioner = match positioner {
         Ok(p) => p,
         Err(e) => {
             return Positioned {

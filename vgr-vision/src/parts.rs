@@ -1,34 +1,5 @@
 //! Several parts in view (a tray): every candidate part of a frame, with
-//! touching parts separated where the image allows.
-//!
-//! # Method
-//!
-//! Threshold and label as [`find_target`](crate::find_target) does, then
-//! look at each blob that passes the filter. Parts that touch make one
-//! blob whose silhouette is pinched where they meet. Inside the blob, the
-//! distance to the background (a 3-4 chamfer distance) has a ridge along
-//! each part and falls towards the pinch. The blob's **cores**, where that
-//! distance is at least `core_fraction` of its maximum, therefore fall
-//! apart into one piece per part. With two or more cores of at least
-//! `min_core_area` each, the blob is split: the cores grow back outwards
-//! together, in order of falling distance (a watershed on the distance),
-//! so each pixel joins the core it is nearest along the inside of the
-//! blob, and the split runs along the pinch.
-//!
-//! # Limits
-//!
-//! - **Two parts touching along a wide contact** (two boxes side by side)
-//!   have no pinch. Their blob keeps one core and comes back whole. If its
-//!   convexity (area over convex-hull area) is below `min_solidity`, or its
-//!   area above the filter's largest, it is marked
-//!   [`FoundPart::merged`] rather than taken for one part.
-//! - **One part with a waist** (a dumbbell, an elbow) can split like two
-//!   touching parts. `core_fraction` sets how deep a waist must be: at the
-//!   default 0.5, a waist narrower than half the part's widest inscribed
-//!   circle splits it.
-//! - **Pieces that fail the filter** are not returned as parts. When
-//!   splitting would leave a piece below the smallest accepted area, the
-//!   blob stays whole and is marked merged.
+//! touching parts separated where the image allows ([`find_parts`]).
 
 use image::{GrayImage, Luma};
 
@@ -110,13 +81,42 @@ pub struct FoundPart {
     /// many parts that blob held.
     pub split_from: Option<usize>,
     /// It is probably several touching parts that could not be separated
-    /// (see the [module docs](self#limits)): do not grasp it as one.
+    /// (see [`find_parts`]' limits): do not grasp it as one.
     pub merged: bool,
 }
 
 /// Every candidate part of `image`, largest first (ties: raster order of
 /// their first pixel), with touching parts separated where the image
-/// allows (see the [module docs](self)).
+/// allows.
+///
+/// # Method
+///
+/// Threshold and label as [`find_target`](crate::find_target) does, then
+/// look at each blob that passes the filter. Parts that touch make one
+/// blob whose silhouette is pinched where they meet. Inside the blob, the
+/// distance to the background (a 3-4 chamfer distance) has a ridge along
+/// each part and falls towards the pinch. The blob's **cores**, where that
+/// distance is at least `core_fraction` of its maximum, therefore fall
+/// apart into one piece per part. With two or more cores of at least
+/// `min_core_area` each, the blob is split: the cores grow back outwards
+/// together, in order of falling distance (a watershed on the distance),
+/// so each pixel joins the core it is nearest along the inside of the
+/// blob, and the split runs along the pinch.
+///
+/// # Limits
+///
+/// - **Two parts touching along a wide contact** (two boxes side by side)
+///   have no pinch. Their blob keeps one core and comes back whole. If its
+///   convexity (area over convex-hull area) is below `min_solidity`, or its
+///   area above the filter's largest, it is marked
+///   [`FoundPart::merged`] rather than taken for one part.
+/// - **One part with a waist** (a dumbbell, an elbow) can split like two
+///   touching parts. `core_fraction` sets how deep a waist must be: at the
+///   default 0.5, a waist narrower than half the part's widest inscribed
+///   circle splits it.
+/// - **Pieces that fail the filter** are not returned as parts. When
+///   splitting would leave a piece below the smallest accepted area, the
+///   blob stays whole and is marked merged.
 ///
 /// # Errors
 /// [`VisionError::EmptyImage`], [`VisionError::InvalidParameter`] (bad

@@ -59,8 +59,12 @@ pub struct SideGap {
 /// Measures `w` in a side camera image.
 ///
 /// The gripper is the largest blob touching the top border (or, if none
-/// does, the topmost blob); the part is the largest other blob whose top lies
-/// below the gripper's bottom; `w = part.top − gripper.bottom` in pixel rows.
+/// does, the topmost blob); the part is, of the other blobs whose top lies
+/// below the gripper's bottom, the largest of those under the gripper (their
+/// columns overlap the gripper's), or the largest of all when none is under
+/// it; `w = part.top − gripper.bottom` in pixel rows. (With several parts in
+/// view, as on a tray, the part under the gripper is the one it is going
+/// to; with one part the rule is the largest blob, as before.)
 /// Blobs under [`SideGapConfig::min_area`] are ignored.
 ///
 /// # Errors
@@ -107,10 +111,17 @@ pub fn measure_side_gap(image: &GrayImage, config: &SideGapConfig) -> Result<Sid
             })
         })
         .ok_or(VisionError::NoGripper)?;
-    let part = blobs
-        .iter()
-        .filter(|b| b.label != gripper.label && b.bbox.top > gripper.bbox.bottom)
-        .reduce(|best, b| if b.area > best.area { b } else { best });
+    let below = || {
+        blobs
+            .iter()
+            .filter(|b| b.label != gripper.label && b.bbox.top > gripper.bbox.bottom)
+    };
+    let largest = |best: &'_ Blob, b: &'_ Blob| b.area > best.area;
+    let under = |b: &&Blob| b.bbox.left <= gripper.bbox.right && b.bbox.right >= gripper.bbox.left;
+    let part = below()
+        .filter(under)
+        .reduce(|best, b| if largest(best, b) { b } else { best })
+        .or_else(|| below().reduce(|best, b| if largest(best, b) { b } else { best }));
     let Some(part) = part else {
         return Err(match config.table_row {
             Some(table_row) if gripper.bbox.bottom >= table_row => VisionError::Merged {

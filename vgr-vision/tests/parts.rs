@@ -204,3 +204,27 @@ proptest! {
         }
     }
 }
+
+/// With several parts in the side view (a tray), the gap is measured to the
+/// part under the gripper, not to the largest blob below it.
+#[test]
+fn the_side_gap_is_measured_to_the_part_under_the_gripper() {
+    use vgr_vision::{SideGapConfig, measure_side_gap};
+    let image = frame(200, 120, |x, y| {
+        let gripper = (90.0..110.0).contains(&x) && y <= 30.0;
+        let under = (85.0..115.0).contains(&x) && (60.0..100.0).contains(&y);
+        let larger_aside = (130.0..190.0).contains(&x) && (45.0..100.0).contains(&y);
+        gripper || under || larger_aside
+    });
+    let gap = measure_side_gap(&image, &SideGapConfig::default()).expect("a gap");
+    assert_eq!(gap.w, 60.0 - 30.0);
+    // With nothing under the gripper, the largest blob below it, as before.
+    let image = frame(200, 120, |x, y| {
+        let gripper = (90.0..110.0).contains(&x) && y <= 30.0;
+        let small = (10.0..30.0).contains(&x) && (80.0..100.0).contains(&y);
+        let large = (130.0..190.0).contains(&x) && (45.0..100.0).contains(&y);
+        gripper || small || large
+    });
+    let gap = measure_side_gap(&image, &SideGapConfig::default()).expect("a gap");
+    assert_eq!(gap.w, 45.0 - 30.0);
+}

@@ -29,6 +29,21 @@ pub trait StateEstimator {
     }
 }
 
+impl<T: StateEstimator + ?Sized> StateEstimator for std::sync::Arc<T> {
+    fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError> {
+        (**self).estimate(eye, side)
+    }
+
+    fn estimate_at(
+        &self,
+        eye: &GrayImage,
+        side: &GrayImage,
+        pose: &WorldPose,
+    ) -> Result<ImageState, VisionError> {
+        (**self).estimate_at(eye, side, pose)
+    }
+}
+
 impl<T: StateEstimator + ?Sized> StateEstimator for &T {
     fn estimate(&self, eye: &GrayImage, side: &GrayImage) -> Result<ImageState, VisionError> {
         (**self).estimate(eye, side)
@@ -149,6 +164,36 @@ impl TrackingEstimator {
     }
 }
 
+impl TrackingEstimator {
+    /// Of `parts` (found in a frame taken at `pose`), the unmerged one
+    /// nearest the track within the gate, with its position; `None` when
+    /// none is.
+    pub fn nearest<'p>(
+        &self,
+        parts: &'p [vgr_vision::FoundPart],
+        pose: &WorldPose,
+    ) -> Result<Option<&'p vgr_vision::FoundPart>, VisionError> {
+        Ok(self.nearest_at(parts, pose)?.map(|(part, _)| part))
+    }
+
+    fn nearest_at<'p>(
+        &self,
+        parts: &'p [vgr_vision::FoundPart],
+        pose: &WorldPose,
+    ) -> Result<Option<(&'p vgr_vision::FoundPart, [f64; 2])>, VisionError> {
+        let track = self.position();
+        let mut best: Option<(f64, [f64; 2], &vgr_vision::FoundPart)> = None;
+        for part in parts.iter().filter(|p| !p.merged) {
+            let at = self.locate(pose, part.blob.centroid)?;
+            let d = (at[0] - track[0]).hypot(at[1] - track[1]);
+            if d <= self.gate_mm && best.as_ref().is_none_or(|b| d < b.0) {
+                best = Some((d, at, part));
+            }
+        }
+        Ok(best.map(|(_, at, part)| (part, at)))
+    }
+}
+
 impl StateEstimator for TrackingEstimator {
     /// Without the pose the part cannot be told from its neighbours:
     /// always an error ([`StateEstimator::estimate_at`] is the estimate).
@@ -166,16 +211,9 @@ impl StateEstimator for TrackingEstimator {
         pose: &WorldPose,
     ) -> Result<ImageState, VisionError> {
         let found = find_parts(eye, &self.parts)?;
-        let track = self.position();
-        let mut best: Option<(f64, [f64; 2], &vgr_vision::FoundPart)> = None;
-        for part in found.iter().filter(|p| !p.merged) {
-            let at = self.locate(pose, part.blob.centroid)?;
-            let d = (at[0] - track[0]).hypot(at[1] - track[1]);
-            if d <= self.gate_mm && best.as_ref().is_none_or(|b| d < b.0) {
-                best = Some((d, at, part));
-            }
-        }
-        let (_, at, part) = best.ok_or(VisionError::NoTarget { blobs: found.len() })?;
+        let (part, at) = self
+            .nearest_at(&found, pose)?
+            .ok_or(VisionError::NoTarget { blobs: found.len() })?;
         let gap = measure_side_gap(side, &self.side)?;
         *self.track.lock().unwrap_or_else(|e| e.into_inner()) = at;
         let (u, v) = part.blob.centroid;

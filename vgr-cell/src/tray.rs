@@ -1,0 +1,174 @@
+//! Clearing a tray of several parts, some touching (beyond the thesis'
+//! one-part assumption): survey, choose a part by the configured order,
+//! servo onto it while its neighbours stay in view (tracked by its position
+//! on the table), plan a grasp whose fingers keep clear of the neighbours,
+//! sort it, and look again, until nothing is left that the cell may choose.
+
+use vgr_hal::{Arm, Camera, Gripper};
+
+use crate::cell::SortingCell;
+use crate::cycle::TrayCycle;
+use crate::observer::{CycleObserver, NoObserver};
+use crate::record::{CycleOutcome, PartRecord};
+
+/// Why a part was left on the table.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum LeftReason {
+    /// Touching parts the vision could not separate: grasping the blob
+    /// could take two parts at once, so the cell does not try.
+    Merged,
+    /// The cell tried it this many times without sorting it; the last
+    /// outcome's label.
+    GaveUp {
+        /// Cycles that chose it.
+        attempts: u32,
+        /// The last one's [`CycleOutcome::label`].
+        last: String,
+    },
+}
+
+/// A part left on the table, as far as the cell knows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeftPart {
+    /// Where it was seen, world mm (back-projected onto the parts' top
+    /// plane).
+    pub at: [f64; 2],
+    /// Why it was left.
+    pub reason: LeftReason,
+}
+
+/// How clearing the tray ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum TrayEnd {
+    /// The last survey found nothing the cell may choose: the table is
+    /// clear, but for the parts in [`TrayRecord::left`].
+    Cleared,
+    /// A cycle failed before it chose a part (a device fault in the start
+    /// or the survey): the cell stopped.
+    Stopped,
+    /// `tray.max_cycles` cycles ran.
+    OutOfCycles,
+}
+
+/// Everything the cell did with one tray.
+#[derive(Debug, Clone)]
+pub struct TrayRecord {
+    /// Every cycle, in order (the last survey that found nothing included).
+    pub cycles: Vec<PartRecord>,
+    /// What was left on the table, and why.
+    pub left: Vec<LeftPart>,
+    /// How it ended.
+    pub end: TrayEnd,
+}
+
+impl TrayRecord {
+    /// Cycles that sorted a part.
+    pub fn sorted(&self) -> usize {
+        self.cycles.iter().filter(|r| r.outcome.is_sorted()).count()
+    }
+
+    /// Sorted parts whose first grasp attempt held.
+    pub fn sorted_first_try(&self) -> usize {
+        self.cycles
+            .iter()
+            .filter(|r| r.outcome.is_sorted() && r.attempts.len() == 1)
+            .count()
+    }
+}
+
+/// Two sightings this near are the same part, mm.
+const SAME_PART_MM: f64 = 40.0;
+
+impl<E, S, A, G> SortingCell<'_, E, S, A, G>
+where
+    E: Camera,
+    S: Camera,
+    A: Arm,
+    G: Gripper,
+{
+    /// Clears the table: one cycle per part, chosen by `tray.order`, until
+    /// the survey finds nothing left it may choose (a part it failed on
+    /// more than `tray.retries_per_part` times is left, and so are blobs of
+    /// touching parts it cannot separate), at most `tray.max_cycles`
+    /// cycles. Never panics; every cycle ends safe, as
+    /// [`SortingCell::sort_one`]'s do.
+    #[must_use = "the record says what was sorted and what was left"]
+    pub fn clear_table(&mut self) -> TrayRecord {
+        self.clear_table_observed(&mut NoObserver)
+    }
+
+    /// [`SortingCell::clear_table`], handing every frame to `observer`.
+    #[must_use = "the record says what was sorted and what was left"]
+    pub fn clear_table_observed(&mut self, observer: &mut dyn CycleObserver) -> TrayRecord {
+        let policy = self.config().tray;
+        let mut cycles = Vec::new();
+        let mut exclude: Vec<[f64; 2]> = Vec::new();
+        let mut failures: Vec<([f64; 2], u32, String)> = Vec::new();
+        let mut merged: Vec<[f64; 2]> = Vec::new();
+        let mut end = TrayEnd::OutOfCycles;
+        for _ in 0..policy.max_cycles {
+            let tray = TrayCycle {
+                exclude: exclude.clone(),
+                tracker: None,
+                merged: Vec::new(),
+            };
+            let (record, tray) = self.run_cycle(observer, Some(tray));
+            let (chosen, seen_merged) = match tray {
+                Some(t) => (t.tracker.map(|t| t.position()), t.merged),
+                None => (None, Vec::new()),
+            };
+            for m in seen_merged {
+                if !merged.iter().any(|k| near(k, &m)) {
+                    merged.push(m);
+                }
+            }
+            let outcome = record.outcome.clone();
+            cycles.push(record);
+            match (outcome, chosen) {
+                (CycleOutcome::NoPart { .. }, _) => {
+                    end = TrayEnd::Cleared;
+                    break;
+                }
+                (CycleOutcome::Sorted { .. }, _) => {}
+                (other, Some(at)) => {
+                    let label = other.label();
+                    let k = match failures.iter().position(|(p, _, _)| near(p, &at)) {
+                        Some(k) => k,
+                        None => {
+                            failures.push((at, 0, String::new()));
+                            failures.len() - 1
+                        }
+                    };
+                    failures[k].1 += 1;
+                    failures[k].2 = label;
+                    if failures[k].1 > policy.retries_per_part {
+                        exclude.push(at);
+                    }
+                }
+                (_, None) => {
+                    end = TrayEnd::Stopped;
+                    break;
+                }
+            }
+        }
+        let mut left: Vec<LeftPart> = failures
+            .into_iter()
+            .filter(|(at, _, _)| exclude.iter().any(|e| near(e, at)))
+            .map(|(at, attempts, last)| LeftPart {
+                at,
+                reason: LeftReason::GaveUp { attempts, last },
+            })
+            .collect();
+        left.extend(merged.into_iter().map(|at| LeftPart {
+            at,
+            reason: LeftReason::Merged,
+        }));
+        TrayRecord { cycles, left, end }
+    }
+}
+
+fn near(a: &[f64; 2], b: &[f64; 2]) -> bool {
+    (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_PART_MM
+}

@@ -82,6 +82,11 @@ pub struct TrayPolicy {
     /// A part the cell failed to sort is tried again this many times before
     /// it is left with its reason. Default 1.
     pub retries_per_part: u32,
+    /// The tallest a neighbour may be, mm: when the gripper's body comes
+    /// lower than this over a part, the planner keeps the body's footprint
+    /// clear of neighbours too. Default 60 (the library's tallest cup is
+    /// 58 mm).
+    pub tallest_part_mm: f64,
 }
 
 /// Most cycles a tray may take.
@@ -94,6 +99,7 @@ impl Default for TrayPolicy {
             clearance_mm: 4.0,
             max_cycles: 40,
             retries_per_part: 1,
+            tallest_part_mm: 60.0,
         }
     }
 }
@@ -141,6 +147,13 @@ pub struct GripperConfig {
     /// side, so a grasp survives the arm's and the camera model's few
     /// millimetres of error. Default 3.
     pub clearance_mm: f64,
+    /// How far the fingers reach below the gripper's body, mm: a neighbour
+    /// taller than the fingertips plus this could meet the body. Default 45
+    /// (vgr-sim's gripper).
+    pub finger_length_mm: f64,
+    /// The body's width across the grasp axis, mm (it spans the open jaws
+    /// along the axis). Default 70 (vgr-sim's gripper).
+    pub body_width_mm: f64,
 }
 
 impl GripperConfig {
@@ -167,6 +180,8 @@ impl Default for GripperConfig {
             finger_depth_mm: 10.0,
             jaw_axis_rad: 0.0,
             clearance_mm: 3.0,
+            finger_length_mm: 45.0,
+            body_width_mm: 70.0,
         }
     }
 }
@@ -499,6 +514,8 @@ impl CellConfig {
         positive("gripper.max_opening_mm", g.max_opening_mm)?;
         positive("gripper.finger_width_mm", g.finger_width_mm)?;
         positive("gripper.finger_depth_mm", g.finger_depth_mm)?;
+        positive("gripper.finger_length_mm", g.finger_length_mm)?;
+        positive("gripper.body_width_mm", g.body_width_mm)?;
         finite("gripper.jaw_axis_rad", g.jaw_axis_rad)?;
         if !(g.clearance_mm.is_finite() && g.clearance_mm >= 0.0) {
             return Err(Error::config(
@@ -596,6 +613,7 @@ impl CellConfig {
         )?;
         at_most("tray.max_cycles", self.tray.max_cycles, MAX_TRAY_CYCLES)?;
         at_most("tray.retries_per_part", self.tray.retries_per_part, 10)?;
+        finite("tray.tallest_part_mm", self.tray.tallest_part_mm)?;
         if !(self.tray.clearance_mm.is_finite() && (0.0..=20.0).contains(&self.tray.clearance_mm)) {
             return Err(Error::config(
                 "tray.clearance_mm",

@@ -58,7 +58,14 @@ pub(crate) struct TrayCycle {
     pub(crate) tracker: Option<Arc<TrackingEstimator>>,
     /// Blobs of touching parts the survey could not separate, world mm.
     pub(crate) merged: Vec<[f64; 2]>,
+    /// The part's top height, measured by the eye camera (see
+    /// [`Cycle::measure_top_by_motion`]), mm.
+    pub(crate) part_top_mm: Option<f64>,
 }
+
+/// How far the tray cycle lifts the eye camera to measure a part's height
+/// from its change of scale, mm.
+const STEREO_LIFT_MM: f64 = 50.0;
 
 /// A part the survey skips when it lies this near an excluded position, mm.
 const EXCLUDE_RADIUS_MM: f64 = 40.0;
@@ -116,6 +123,9 @@ where
         self.position()?;
 
         self.stage = Stage::Planning;
+        if self.tray.is_some() {
+            self.measure_top_by_motion()?;
+        }
         let observe_pose = self.arm_pose()?;
         let mut planned = self.observe_and_plan(observe_pose, false)?;
         let grade = classify(planned.compactness, &self.config.classifier);
@@ -412,6 +422,7 @@ where
             self.config,
             &planner,
             self.tray.as_ref().and_then(|t| t.tracker.as_deref()),
+            self.tray.as_ref().and_then(|t| t.part_top_mm),
         )
         .map_err(|e| self.vision_fault(e))?;
         let Some(planned) = planned else {
@@ -426,6 +437,57 @@ where
         self.observer.frame(FrameKind::GraspPlanned, &eye.image);
         self.observer.frame(FrameKind::SideAtGrasp, &side.image);
         Ok(planned)
+    }
+
+    /// A tray part's top height from the eye camera alone: its blob's area
+    /// here and `STEREO_LIFT_MM` higher. A part's image scales as one over
+    /// its depth below the camera, so with the camera's optical centre at
+    /// heights `Z₀` and `Z₁` and the areas `A₀`, `A₁`, the top is at
+    /// `h = (Z₁ − r·Z₀) / (1 − r)`, `r = √(A₀/A₁)` (derived from
+    /// `√A ∝ 1/(Z − h)`). On a tray the side camera cannot give it: it looks
+    /// along x, and any part in its line of sight before or behind this one
+    /// merges with it in its view. Leaves `part_top_mm` unset (the side
+    /// camera's value is used) when the part is not found in both frames
+    /// or the answer is not a height between the table and the camera.
+    fn measure_top_by_motion(&mut self) -> Result<(), CycleOutcome> {
+        let Some(tracker) = self.tray.as_ref().and_then(|t| t.tracker.clone()) else {
+            return Ok(());
+        };
+        let low = self.arm_pose()?;
+        let high = WorldPose::new(low.x, low.y, low.z + STEREO_LIFT_MM, low.theta);
+        if !self.config.envelope.contains(&high) {
+            return Ok(());
+        }
+        let parts = perception::parts_config(&self.config.vision);
+        let area_at = |cycle: &mut Self, pose: &WorldPose| -> Result<Option<f64>, CycleOutcome> {
+            let frame = cycle.capture_eye()?;
+            let found = vgr_vision::find_parts(&frame.image, &parts)
+                .map_err(|e| cycle.vision_fault(e.into()))?;
+            Ok(tracker
+                .nearest(&found, pose)
+                .map_err(|e| cycle.vision_fault(e.into()))?
+                .filter(|p| !p.blob.touches_border)
+                .map(|p| p.blob.area as f64))
+        };
+        let a_low = area_at(self, &low)?;
+        self.move_to(high, Station::ObservationPose)?;
+        let a_high = area_at(self, &high)?;
+        self.move_to(low, Station::ObservationPose)?;
+        let (Some(a0), Some(a1)) = (a_low, a_high) else {
+            return Ok(());
+        };
+        let z0 = self.config.eye_camera.position_in_world(&low).z;
+        let z1 = self.config.eye_camera.position_in_world(&high).z;
+        let r = (a0 / a1).sqrt();
+        let h = (z1 - r * z0) / (1.0 - r);
+        if h.is_finite()
+            && h >= 0.0
+            && h < z0 - 20.0
+            && let Some(tray) = &mut self.tray
+        {
+            tray.part_top_mm = Some(h);
+        }
+        Ok(())
     }
 
     /// The best ranked grasp that is not (near) one already tried, with the

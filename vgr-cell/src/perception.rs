@@ -100,7 +100,8 @@ pub(crate) struct Planned {
 ///
 /// With `tracker` (a tray's part), the part is the one the tracker follows
 /// (see [`TrackingEstimator`]), and everything else in the frame is an
-/// obstacle the fingers keep `tray.clearance_mm` away from.
+/// obstacle the fingers keep `tray.clearance_mm` away from. `part_top_mm`,
+/// when given, replaces the side camera's height of the part.
 pub(crate) fn observe_and_plan(
     eye: &GrayImage,
     side: &GrayImage,
@@ -108,6 +109,7 @@ pub(crate) fn observe_and_plan(
     config: &CellConfig,
     planner: &vgr_grasp::PlannerConfig,
     tracker: Option<&TrackingEstimator>,
+    part_top_mm: Option<f64>,
 ) -> Result<Option<Planned>, Error> {
     let (part_mask, neighbours) = match tracker {
         None => match find_target(eye, &config.vision.target) {
@@ -125,7 +127,10 @@ pub(crate) fn observe_and_plan(
         }
     };
     let gap = measure_side_gap(side, &config.vision.side)?;
-    let part_top_mm = part_top_height(&config.side_camera, &config.eye_camera, pose, gap.w)?;
+    let part_top_mm = match part_top_mm {
+        Some(h) => h,
+        None => part_top_height(&config.side_camera, &config.eye_camera, pose, gap.w)?,
+    };
     let px_per_mm = px_per_mm_at_plane(&config.eye_camera, pose, part_top_mm)?;
     let gripper = config.gripper.planner_gripper(px_per_mm);
     // The planner and the classifier see the outline: holes filled (§3.3).
@@ -141,7 +146,17 @@ pub(crate) fn observe_and_plan(
         None => plan_grasp(&boundary, blob.centroid, &gripper, planner)?,
         Some(neighbours) => {
             let clearance = (config.tray.clearance_mm * px_per_mm).ceil() as u32;
-            let obstacles = Obstacles::from_mask(neighbours, clearance);
+            let mut obstacles = Obstacles::from_mask(neighbours, clearance);
+            // The body comes down to the fingertips plus the finger length:
+            // below the tallest neighbour, its footprint must be clear too.
+            let g = &config.gripper;
+            let body_underside = part_top_mm - config.motion.grasp_depth_mm + g.finger_length_mm;
+            if body_underside < config.tray.tallest_part_mm {
+                obstacles = obstacles.with_body(
+                    (g.max_opening_mm / 2.0 + g.finger_depth_mm) * px_per_mm,
+                    g.body_width_mm / 2.0 * px_per_mm,
+                );
+            }
             plan_grasp_among(&boundary, blob.centroid, &gripper, planner, &obstacles)?
         }
     };

@@ -89,10 +89,12 @@ where
     G: Gripper,
 {
     /// Clears the table: one cycle per part, chosen by `tray.order`, until
-    /// the survey finds nothing left it may choose (a part it failed on
-    /// more than `tray.retries_per_part` times is left, and so are blobs of
-    /// touching parts it cannot separate), at most `tray.max_cycles`
-    /// cycles. Never panics; every cycle ends safe, as
+    /// the survey finds nothing left it may choose, at most
+    /// `tray.max_cycles` cycles. A part it failed on more than
+    /// `tray.retries_per_part` times is set aside until another part has
+    /// been sorted (its neighbours may have been in the way); the parts set
+    /// aside at the end are left, and so are blobs of touching parts it
+    /// cannot separate. Never panics; every cycle ends safe, as
     /// [`SortingCell::sort_one`]'s do.
     #[must_use = "the record says what was sorted and what was left"]
     pub fn clear_table(&mut self) -> TrayRecord {
@@ -113,6 +115,7 @@ where
                 exclude: exclude.clone(),
                 tracker: None,
                 merged: Vec::new(),
+                part_top_mm: None,
             };
             let (record, tray) = self.run_cycle(observer, Some(tray));
             let (chosen, seen_merged) = match tray {
@@ -131,7 +134,12 @@ where
                     end = TrayEnd::Cleared;
                     break;
                 }
-                (CycleOutcome::Sorted { .. }, _) => {}
+                (CycleOutcome::Sorted { .. }, _) => {
+                    // The table changed: a part given up on because its
+                    // neighbours were in the way may be reachable now.
+                    exclude.clear();
+                    failures.clear();
+                }
                 (other, Some(at)) => {
                     let label = other.label();
                     let k = match failures.iter().position(|(p, _, _)| near(p, &at)) {

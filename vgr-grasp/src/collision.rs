@@ -86,6 +86,51 @@ pub(crate) fn swept_obstacle_pixels(
     )
 }
 
+/// Counts obstacle pixels under the gripper body's footprint of the grasp
+/// `p1`–`p2` (see [`Obstacles::with_body`]), up to `tolerance + 1`.
+pub(crate) fn body_obstacle_pixels(
+    obstacles: &Obstacles,
+    p1: (f64, f64),
+    p2: (f64, f64),
+    tolerance: u32,
+) -> u32 {
+    let Some([half_length, half_width]) = obstacles.body() else {
+        return 0;
+    };
+    let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
+    let width = (dx * dx + dy * dy).sqrt();
+    if width <= 0.0 {
+        return 0;
+    }
+    let (ax, ay) = (dx / width, dy / width);
+    let c = ((p1.0 + p2.0) / 2.0, (p1.1 + p2.1) / 2.0);
+    let (w, h) = obstacles.dimensions();
+    // The body's bounding box in the image, clipped: every pixel in it is
+    // tested against the rotated rectangle.
+    let reach = half_length.hypot(half_width) + 1.0;
+    let x0 = (c.0 - reach).floor().max(0.0) as i64;
+    let x1 = (c.0 + reach).ceil().min(f64::from(w)) as i64;
+    let y0 = (c.1 - reach).floor().max(0.0) as i64;
+    let y1 = (c.1 + reach).ceil().min(f64::from(h)) as i64;
+    let mut count = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let (rx, ry) = (x as f64 - c.0, y as f64 - c.1);
+            let (s, t) = (rx * ax + ry * ay, -rx * ay + ry * ax);
+            if s.abs() <= half_length
+                && t.abs() <= half_width
+                && obstacles.is_occupied(x as i32, y as i32)
+            {
+                count += 1;
+                if count > tolerance {
+                    return count;
+                }
+            }
+        }
+    }
+    count
+}
+
 /// The sweep itself, over any occupancy test on an image of `size`.
 #[allow(clippy::too_many_arguments)]
 fn swept_pixels(

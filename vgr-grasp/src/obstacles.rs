@@ -22,6 +22,7 @@ pub struct Obstacles {
     width: u32,
     height: u32,
     clearance_px: u32,
+    body: Option<[f64; 2]>,
 }
 
 impl Obstacles {
@@ -82,7 +83,28 @@ impl Obstacles {
             width,
             height,
             clearance_px: r as u32,
+            body: None,
         }
+    }
+
+    /// Also keeps the gripper's body clear of the obstacles: a rectangle
+    /// centred on the grasp, `half_length` px along the grasp axis and
+    /// `half_width` px across it, in which no obstacle pixel may lie. Use
+    /// it when a neighbour may be taller than the body's underside above
+    /// the fingertips. Non-finite or negative extents leave the body out.
+    #[must_use]
+    pub fn with_body(mut self, half_length: f64, half_width: f64) -> Self {
+        self.body = (half_length.is_finite()
+            && half_width.is_finite()
+            && half_length >= 0.0
+            && half_width >= 0.0)
+            .then_some([half_length, half_width]);
+        self
+    }
+
+    /// The body's half extents, px, when it is checked.
+    pub fn body(&self) -> Option<[f64; 2]> {
+        self.body
     }
 
     /// The mask's size, px.

@@ -4,7 +4,7 @@
 
 use vgr_vision::BoundaryImage;
 
-use crate::collision::{swept_obstacle_pixels, swept_part_pixels};
+use crate::collision::{body_obstacle_pixels, swept_obstacle_pixels, swept_part_pixels};
 use crate::config::{MAX_CANDIDATES, MAX_COLLISION_CHECKS, PlannerConfig};
 use crate::error::GraspError;
 use crate::evaluate::{Context, closing_line_distance, features, to_f64};
@@ -421,8 +421,9 @@ impl Run {
                 continue;
             }
             if let Some(obstacles) = ctx.obstacles {
-                // Any neighbour pixel under a finger's path is a hit: the
-                // obstacles' clearance is the tolerance.
+                // Any neighbour pixel under a finger's path (or the body,
+                // when the obstacles carry it) is a hit: the obstacles'
+                // clearance is the tolerance.
                 let hit = swept_obstacle_pixels(
                     obstacles,
                     grasp.p1,
@@ -430,7 +431,7 @@ impl Run {
                     &ctx.gripper,
                     0,
                     grasp.opening,
-                );
+                ) + body_obstacle_pixels(obstacles, grasp.p1, grasp.p2, 0);
                 if hit > 0 {
                     mark(self, sample, Rejection::Neighbour);
                     continue;

@@ -118,8 +118,9 @@ pub enum Rejection {
     /// A finger's footprint (open, or closing) covers part pixels beyond the
     /// collision tolerance.
     Collision,
-    /// A finger's footprint (open, or closing) touches a neighbour: an
-    /// occupied pixel of the plan's [`Obstacles`](crate::Obstacles).
+    /// A finger's footprint (open, or closing), or the gripper body's when
+    /// the obstacles carry it, touches a neighbour: an occupied pixel of
+    /// the plan's [`Obstacles`](crate::Obstacles).
     Neighbour,
     /// It passed every check but costs more than `accept_cost` (its
     /// collision is checked only if it would be the best, see

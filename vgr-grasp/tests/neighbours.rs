@@ -193,3 +193,42 @@ proptest! {
         }
     }
 }
+
+/// With the body carried, a neighbour under the body's footprint but clear
+/// of the fingers' path blocks the grasp too (for neighbours taller than the
+/// body's underside); without it, it does not.
+#[test]
+fn a_neighbour_under_the_body_blocks_only_when_the_body_is_checked() {
+    let (image, c) = square(24);
+    // A post beside the part across the x axis, 12 px off it: clear of
+    // 8 px fingers closing along x, inside a 40 px wide body.
+    let neighbours = mask(&[(56, 74, 8, 4), (56, 42, 8, 4)]);
+    let free = Obstacles::from_mask(&neighbours, 0);
+    let config = PlannerConfig::default();
+    let report = plan_grasp_among(&image, c, &gripper(), &config, &free).expect("valid");
+    assert!(report.grasp.is_some());
+    let with_body = Obstacles::from_mask(&neighbours, 0).with_body(30.0, 20.0);
+    let report = plan_grasp_among(&image, c, &gripper(), &config, &with_body).expect("valid");
+    for g in every_grasp(&report) {
+        // Any grasp left keeps the body (30 × 20 px half extents) off the posts.
+        let (dx, dy) = (g.p2.0 - g.p1.0, g.p2.1 - g.p1.1);
+        let len = dx.hypot(dy);
+        let (ax, ay) = (dx / len, dy / len);
+        let hits = neighbours
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p[0] != 0)
+            .any(|(x, y, _)| {
+                let (rx, ry) = (f64::from(x) - g.center.0, f64::from(y) - g.center.1);
+                (rx * ax + ry * ay).abs() <= 30.0 && (-rx * ay + ry * ax).abs() <= 20.0
+            });
+        assert!(!hits, "{g:?}");
+    }
+    assert!(report.rejections().neighbour > 0);
+    assert_eq!(with_body.body(), Some([30.0, 20.0]));
+    assert_eq!(
+        Obstacles::from_mask(&neighbours, 0)
+            .with_body(f64::NAN, 1.0)
+            .body(),
+        None
+    );
+}

@@ -87,14 +87,7 @@ pub fn thesis_scenarios() -> Vec<Scenario> {
 }
 
 /// The parts of the sorting batch: the cups in every condition and the plug.
-pub const SORTING_PARTS: [LibraryPart; 6] = [
-    LibraryPart::GoodCup,
-    LibraryPart::DentedCup,
-    LibraryPart::CrushedCup,
-    LibraryPart::BadlyCrushedCup,
-    LibraryPart::OvalCup,
-    LibraryPart::Plug,
-];
+pub const SORTING_PARTS: [LibraryPart; 6] = LibraryPart::SORTING;
 
 /// `n` random sorting parts at random poses inside the home view, from
 /// `seed` (SplitMix64: the same seed gives the same batch on every machine).

@@ -125,6 +125,17 @@ pub enum LibraryPart {
 }
 
 impl LibraryPart {
+    /// The parts a sorting cell grades: the cups in every condition and the
+    /// plug contaminant (the thesis' §8.3 batch).
+    pub const SORTING: [LibraryPart; 6] = [
+        LibraryPart::GoodCup,
+        LibraryPart::DentedCup,
+        LibraryPart::CrushedCup,
+        LibraryPart::BadlyCrushedCup,
+        LibraryPart::OvalCup,
+        LibraryPart::Plug,
+    ];
+
     /// Every library part, in the order above.
     pub const ALL: [LibraryPart; 13] = [
         LibraryPart::GoodCup,

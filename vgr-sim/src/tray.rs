@@ -37,8 +37,8 @@ pub struct TrayConfig {
     pub area: [f64; 4],
     /// The gap kept between parts that are not set touching, mm. Default 10.
     pub min_gap_mm: f64,
-    /// The parts drawn from, uniformly. Default: the cups in every condition
-    /// and the plug.
+    /// The parts drawn from, uniformly. Default [`LibraryPart::SORTING`]:
+    /// the cups in every condition and the plug.
     pub library: Vec<LibraryPart>,
 }
 
@@ -49,14 +49,7 @@ impl Default for TrayConfig {
             touching: 0.25,
             area: [-110.0, 190.0, -100.0, 100.0],
             min_gap_mm: 10.0,
-            library: vec![
-                LibraryPart::GoodCup,
-                LibraryPart::DentedCup,
-                LibraryPart::CrushedCup,
-                LibraryPart::BadlyCrushedCup,
-                LibraryPart::OvalCup,
-                LibraryPart::Plug,
-            ],
+            library: LibraryPart::SORTING.to_vec(),
         }
     }
 }

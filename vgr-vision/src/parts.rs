@@ -7,7 +7,7 @@ use crate::blob::Blob;
 use crate::error::VisionError;
 use crate::label::{brushfire, label_blobs};
 use crate::target::{BlobFilter, ThresholdLevel, part_states};
-use crate::threshold::{Polarity, histogram, otsu_from_histogram};
+use crate::threshold::Polarity;
 
 /// Everything [`find_parts`] needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,11 +145,7 @@ pub fn find_parts(image: &GrayImage, config: &PartsConfig) -> Result<Vec<FoundPa
             height: h,
         });
     }
-    let level = match config.level {
-        ThresholdLevel::Fixed(t) => t,
-        ThresholdLevel::Otsu => otsu_from_histogram(&histogram(image)),
-    };
-    let states = part_states(image, config.polarity, level);
+    let states = part_states(image, config.polarity, config.level.level_for(image));
     let mut burnt = states.clone();
     let mut labels = vec![0u32; states.len()];
     let blobs = brushfire(&mut burnt, w, h, Some(&mut labels));

@@ -6,9 +6,10 @@
 //! cargo run --release --example replay -- run.mcap [--config FILE] [--json]
 //! ```
 //!
-//! With `--config`, the cell runs with that configuration instead of the
-//! recorded one: change a planner parameter, say, and see in which cycle
-//! and at which command the run leaves the recorded path.
+//! With `--config FILE`, the cell runs with the recorded configuration
+//! changed by the keys the TOML file sets (the others stay as recorded):
+//! change a planner parameter, say, and see in which cycle and at which
+//! command the run leaves the recorded path.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -28,7 +29,7 @@ use table::print_table;
 struct Args {
     /// The recording.
     file: PathBuf,
-    /// Run with this TOML configuration instead of the recorded one.
+    /// Change the recorded configuration by the keys this TOML file sets.
     #[arg(long)]
     config: Option<PathBuf>,
     /// Print one JSON object instead of the table.
@@ -39,11 +40,10 @@ struct Args {
 fn main() -> Result<ExitCode, Box<dyn std::error::Error>> {
     let args = Args::parse();
     let log = ReplayLog::open(&args.file)?;
-    let config = args
-        .config
-        .as_ref()
-        .map(CellConfig::from_toml_file)
-        .transpose()?;
+    let config = match &args.config {
+        Some(path) => Some(changed_config(&log, &std::fs::read_to_string(path)?)?),
+        None => None,
+    };
     let report = replay(&log, config)?;
     let identical = report.identical();
     if args.json {
@@ -95,4 +95,33 @@ fn main() -> Result<ExitCode, Box<dyn std::error::Error>> {
     } else {
         ExitCode::FAILURE
     })
+}
+
+/// The recorded configuration with the keys of `changes` (TOML) set.
+fn changed_config(
+    log: &ReplayLog,
+    changes: &str,
+) -> Result<CellConfig, Box<dyn std::error::Error>> {
+    let recorded = log
+        .messages(vgr::cell::recording::topics::CONFIG)
+        .first()
+        .ok_or("the recording has no configuration")?;
+    let recorded: CellConfig = serde_json::from_slice(&recorded.data)?;
+    let mut table = toml::Table::try_from(&recorded)?;
+    merge(&mut table, toml::from_str(changes)?);
+    let config: CellConfig = toml::Value::Table(table).try_into()?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// Sets every key of `changes` in `base`, table by table.
+fn merge(base: &mut toml::Table, changes: toml::Table) {
+    for (key, value) in changes {
+        match (base.get_mut(&key), value) {
+            (Some(toml::Value::Table(inner)), toml::Value::Table(change)) => merge(inner, change),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
+    }
 }

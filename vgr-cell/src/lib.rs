@@ -71,6 +71,7 @@ mod record;
 pub mod recording;
 mod search;
 mod tray;
+mod tray_cycle;
 
 pub use calibration::{
     Calibration, CalibrationModels, CalibrationPlan, CalibrationReport, GridSpec, ReferenceSearch,

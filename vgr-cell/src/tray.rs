@@ -7,9 +7,9 @@
 use vgr_hal::{Arm, Camera, Gripper};
 
 use crate::cell::SortingCell;
-use crate::cycle::TrayCycle;
 use crate::observer::{CycleObserver, NoObserver};
 use crate::record::{CycleOutcome, PartRecord};
+use crate::tray_cycle::TrayCycle;
 
 /// Why a part was left on the table.
 #[derive(Debug, Clone, PartialEq)]

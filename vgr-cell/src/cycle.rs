@@ -188,21 +188,35 @@ where
         if self.tray.is_some() {
             return self.survey();
         }
-        let frame = self.capture_eye()?;
-        if self.look(&frame)?.is_some() {
-            self.observer.frame(FrameKind::Found, &frame.image);
-            return Ok(());
-        }
+        self.search(|cycle, frame| Ok(cycle.look(frame)?.map(|_| ())))
+    }
+
+    /// Captures an eye frame at home, then at each pose of the search
+    /// pattern, until `seen` finds what it looks for in one; records the
+    /// poses visited, the pose that found it and the frame. Ends
+    /// [`CycleOutcome::NoPart`] when no view has it.
+    pub(crate) fn search<T>(
+        &mut self,
+        mut seen: impl FnMut(&mut Self, &Frame) -> Result<Option<T>, CycleOutcome>,
+    ) -> Result<T, CycleOutcome> {
         let c = self.config;
-        let poses = search_poses(&c.motion.home, &c.search, &c.envelope);
-        for pose in poses {
-            self.move_to(pose, Station::SearchPose)?;
-            self.record.search_poses += 1;
+        let views = std::iter::once(None).chain(
+            search_poses(&c.motion.home, &c.search, &c.envelope)
+                .into_iter()
+                .map(Some),
+        );
+        for view in views {
+            if let Some(pose) = view {
+                self.move_to(pose, Station::SearchPose)?;
+                self.record.search_poses += 1;
+            }
             let frame = self.capture_eye()?;
-            if self.look(&frame)?.is_some() {
-                self.record.events.push(Event::FoundBySearch { pose });
+            if let Some(found) = seen(self, &frame)? {
+                if let Some(pose) = view {
+                    self.record.events.push(Event::FoundBySearch { pose });
+                }
                 self.observer.frame(FrameKind::Found, &frame.image);
-                return Ok(());
+                return Ok(found);
             }
         }
         Err(CycleOutcome::NoPart {

@@ -71,6 +71,15 @@ pub(crate) fn parts_config(vision: &VisionConfig) -> PartsConfig {
     }
 }
 
+/// A tracker of the part at `at` (world mm) that finds parts and measures
+/// the side gap as the cell's vision does.
+pub(crate) fn tracker(config: &CellConfig, at: [f64; 2]) -> TrackingEstimator {
+    let mut tracker = TrackingEstimator::new(at, config.eye_camera);
+    tracker.parts = parts_config(&config.vision);
+    tracker.side = config.vision.side;
+    tracker
+}
+
 /// Everything in `image` the target finder's threshold calls part, except
 /// the pixels of `part`: the neighbours, whatever their size.
 fn foreground_except(image: &GrayImage, vision: &VisionConfig, part: &GrayImage) -> GrayImage {

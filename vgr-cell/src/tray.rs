@@ -78,7 +78,8 @@ impl TrayRecord {
     }
 }
 
-/// Two sightings this near are the same part, mm.
+/// Two sightings this near are the same part, mm (parts are at least their
+/// own size apart, about 70 mm for the cups).
 const SAME_PART_MM: f64 = 40.0;
 
 impl<E, S, A, G> SortingCell<'_, E, S, A, G>
@@ -123,7 +124,7 @@ where
                 None => (None, Vec::new()),
             };
             for m in seen_merged {
-                if !merged.iter().any(|k| near(k, &m)) {
+                if !merged.iter().any(|k| same_part(k, &m)) {
                     merged.push(m);
                 }
             }
@@ -142,7 +143,7 @@ where
                 }
                 (other, Some(at)) => {
                     let label = other.label();
-                    let k = match failures.iter().position(|(p, _, _)| near(p, &at)) {
+                    let k = match failures.iter().position(|(p, _, _)| same_part(p, &at)) {
                         Some(k) => k,
                         None => {
                             failures.push((at, 0, String::new()));
@@ -163,7 +164,7 @@ where
         }
         let mut left: Vec<LeftPart> = failures
             .into_iter()
-            .filter(|(at, _, _)| exclude.iter().any(|e| near(e, at)))
+            .filter(|(at, _, _)| exclude.iter().any(|e| same_part(e, at)))
             .map(|(at, attempts, last)| LeftPart {
                 at,
                 reason: LeftReason::GaveUp { attempts, last },
@@ -177,6 +178,7 @@ where
     }
 }
 
-fn near(a: &[f64; 2], b: &[f64; 2]) -> bool {
+/// Two table positions (world mm) that are one part seen twice.
+pub(crate) fn same_part(a: &[f64; 2], b: &[f64; 2]) -> bool {
     (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_PART_MM
 }

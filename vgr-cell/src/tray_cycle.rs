@@ -8,11 +8,10 @@ use vgr_hal::{Arm, Camera, Frame, Gripper};
 use vgr_kinematics::WorldPose;
 
 use crate::cycle::Cycle;
-use crate::observer::FrameKind;
 use crate::perception;
 use crate::positioning::TrackingEstimator;
-use crate::record::{CycleOutcome, Event, Station};
-use crate::search::search_poses;
+use crate::record::{CycleOutcome, Station};
+use crate::tray::same_part;
 
 /// What a tray cycle knows beyond a single part's.
 pub(crate) struct TrayCycle {
@@ -31,9 +30,6 @@ pub(crate) struct TrayCycle {
 /// from its change of scale, mm.
 const STEREO_LIFT_MM: f64 = 50.0;
 
-/// A part the survey skips when it lies this near an excluded position, mm.
-const EXCLUDE_RADIUS_MM: f64 = 40.0;
-
 impl<E, S, A, G> Cycle<'_, E, S, A, G>
 where
     E: Camera,
@@ -45,34 +41,14 @@ where
     /// view with a part the cell may choose; the part is chosen by
     /// `tray.order` and tracked from there.
     pub(crate) fn survey(&mut self) -> Result<(), CycleOutcome> {
-        let c = self.config;
-        let mut views = vec![None];
-        views.extend(
-            search_poses(&c.motion.home, &c.search, &c.envelope)
-                .into_iter()
-                .map(Some),
-        );
-        for view in views {
-            if let Some(pose) = view {
-                self.move_to(pose, Station::SearchPose)?;
-                self.record.search_poses += 1;
-            }
-            let frame = self.capture_eye()?;
-            let pose = self.arm_pose()?;
-            if let Some(tracker) = self.choose(&frame, &pose)? {
-                if let Some(pose) = view {
-                    self.record.events.push(Event::FoundBySearch { pose });
-                }
-                self.observer.frame(FrameKind::Found, &frame.image);
-                if let Some(tray) = &mut self.tray {
-                    tray.tracker = Some(Arc::new(tracker));
-                }
-                return Ok(());
-            }
+        let tracker = self.search(|cycle, frame| {
+            let pose = cycle.arm_pose()?;
+            cycle.choose(frame, &pose)
+        })?;
+        if let Some(tray) = &mut self.tray {
+            tray.tracker = Some(Arc::new(tracker));
         }
-        Err(CycleOutcome::NoPart {
-            poses_searched: self.record.search_poses,
-        })
+        Ok(())
     }
 
     /// The part of `frame` (taken at `pose`) the tray's order picks, as a
@@ -83,11 +59,10 @@ where
         pose: &WorldPose,
     ) -> Result<Option<TrackingEstimator>, CycleOutcome> {
         let c = self.config;
-        let parts = vgr_vision::find_parts(&frame.image, &perception::parts_config(&c.vision))
+        // The tracker locates the parts now and follows the chosen one later.
+        let tracker = perception::tracker(c, [0.0, 0.0]);
+        let parts = vgr_vision::find_parts(&frame.image, &tracker.parts)
             .map_err(|e| self.vision_fault(e.into()))?;
-        let mut tracker = TrackingEstimator::new([0.0, 0.0], c.eye_camera);
-        tracker.parts = perception::parts_config(&c.vision);
-        tracker.side = c.vision.side;
         let located: Vec<[f64; 2]> = parts
             .iter()
             .map(|p| tracker.locate(pose, p.blob.centroid))
@@ -98,19 +73,10 @@ where
             .as_ref()
             .map(|t| t.exclude.clone())
             .unwrap_or_default();
-        let near_excluded = |at: &[f64; 2]| {
-            exclude
-                .iter()
-                .any(|e| (e[0] - at[0]).hypot(e[1] - at[1]) < EXCLUDE_RADIUS_MM)
-        };
+        let near_excluded = |at: &[f64; 2]| exclude.iter().any(|e| same_part(e, at));
         if let Some(tray) = &mut self.tray {
             for (p, at) in parts.iter().zip(&located) {
-                if p.merged
-                    && !tray
-                        .merged
-                        .iter()
-                        .any(|m| (m[0] - at[0]).hypot(m[1] - at[1]) < EXCLUDE_RADIUS_MM)
-                {
+                if p.merged && !tray.merged.iter().any(|m| same_part(m, at)) {
                     tray.merged.push(*at);
                 }
             }
@@ -167,12 +133,7 @@ where
             .iter()
             .copied()
             .max_by(|&a, &b| score(a).total_cmp(&score(b)));
-        Ok(best.map(|i| {
-            let mut chosen = TrackingEstimator::new(located[i], c.eye_camera);
-            chosen.parts = tracker.parts;
-            chosen.side = tracker.side;
-            chosen
-        }))
+        Ok(best.map(|i| tracker.starting_at(located[i])))
     }
 
     /// A tray part's top height from the eye camera alone: its blob's area
@@ -194,10 +155,9 @@ where
         if !self.config.envelope.contains(&high) {
             return Ok(());
         }
-        let parts = perception::parts_config(&self.config.vision);
         let area_at = |cycle: &mut Self, pose: &WorldPose| -> Result<Option<f64>, CycleOutcome> {
             let frame = cycle.capture_eye()?;
-            let found = vgr_vision::find_parts(&frame.image, &parts)
+            let found = vgr_vision::find_parts(&frame.image, &tracker.parts)
                 .map_err(|e| cycle.vision_fault(e.into()))?;
             Ok(tracker
                 .nearest(&found, pose)

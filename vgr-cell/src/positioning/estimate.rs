@@ -145,6 +145,13 @@ impl TrackingEstimator {
         }
     }
 
+    /// This tracker, following the part at `at` (world mm) from now on.
+    #[must_use]
+    pub fn starting_at(self, at: [f64; 2]) -> Self {
+        *self.track.lock().unwrap_or_else(|e| e.into_inner()) = at;
+        self
+    }
+
     /// Where the tracked part is now, world mm.
     pub fn position(&self) -> [f64; 2] {
         *self.track.lock().unwrap_or_else(|e| e.into_inner())

@@ -42,7 +42,8 @@ use thiserror::Error;
 use vgr_hal::{Arm, Camera, ErrorKind, ErrorType, Frame, GripOutcome, Gripper, WorldPose};
 
 use crate::record::{
-    ArmCall, ArmMessage, CameraRole, CaptureMessage, GripperCall, GripperMessage, topics,
+    ArmCall, ArmMessage, CameraRole, CaptureMessage, ErrorMessage, GripperCall, GripperMessage,
+    topics,
 };
 
 /// The topic whose messages mark the start of a cycle: `{"index": n, …}`
@@ -90,9 +91,10 @@ pub struct LoggedMessage {
 #[derive(Debug, Clone)]
 enum Answer {
     Capture(Result<Frame, ReplayedError>),
-    Arm {
-        call: ArmCall,
-        result: Result<Option<WorldPose>, ReplayedError>,
+    ArmPose(Result<WorldPose, ReplayedError>),
+    ArmMove {
+        target: WorldPose,
+        result: Result<(), ReplayedError>,
     },
     Gripper {
         call: GripperCall,
@@ -196,21 +198,22 @@ impl ReplayLog {
                 topics::ARM_CALL => {
                     let m: ArmMessage =
                         serde_json::from_slice(&message.data).map_err(|e| bad(e.to_string()))?;
-                    let result = match (m.error, m.call, m.pose) {
-                        (Some(e), _, _) => Err(ReplayedError::Recorded {
-                            kind: e.kind,
-                            message: e.message,
-                        }),
-                        (None, ArmCall::Pose, Some(pose)) => Ok(Some(pose)),
-                        (None, ArmCall::MoveTo { .. }, _) => Ok(None),
-                        (None, ArmCall::Pose, None) => {
+                    let recorded = |e: ErrorMessage| ReplayedError::Recorded {
+                        kind: e.kind,
+                        message: e.message,
+                    };
+                    let answer = match (m.call, m.error, m.pose) {
+                        (ArmCall::Pose, Some(e), _) => Answer::ArmPose(Err(recorded(e))),
+                        (ArmCall::Pose, None, Some(pose)) => Answer::ArmPose(Ok(pose)),
+                        (ArmCall::Pose, None, None) => {
                             return Err(bad("a pose() answer without a pose".into()));
                         }
+                        (ArmCall::MoveTo { target }, error, _) => Answer::ArmMove {
+                            target,
+                            result: error.map_or(Ok(()), |e| Err(recorded(e))),
+                        },
                     };
-                    log.arm.push_back(call(Answer::Arm {
-                        call: m.call,
-                        result,
-                    }));
+                    log.arm.push_back(call(answer));
                     seen_call = true;
                 }
                 topics::GRIPPER_CALL => {
@@ -655,6 +658,15 @@ fn describe(call: &ArmCall) -> String {
     }
 }
 
+/// The recorded arm call an answer belongs to, as a divergence names it.
+fn describe_answer(answer: &Answer) -> String {
+    match answer {
+        Answer::ArmPose(_) => describe(&ArmCall::Pose),
+        Answer::ArmMove { target, .. } => describe(&ArmCall::MoveTo { target: *target }),
+        _ => "another device's call".into(),
+    }
+}
+
 /// A queue holds only its own device's answers; reaching this is a bug in
 /// [`ReplayLog::from_bytes`], reported as a divergence rather than a panic.
 fn unreachable_answer<T>(device: &'static str) -> Result<T, ReplayedError> {
@@ -674,17 +686,11 @@ impl Arm for ReplayArm {
     fn pose(&mut self) -> Result<WorldPose, ReplayedError> {
         let now = ArmCall::Pose;
         let answer = self.shared.next(2, "arm", describe(&now), |a, _| match a {
-            Answer::Arm {
-                call: ArmCall::Pose,
-                ..
-            } => Ok(()),
-            Answer::Arm { call, .. } => Err(describe(call)),
-            _ => Err("another device's call".into()),
+            Answer::ArmPose(_) => Ok(()),
+            other => Err(describe_answer(other)),
         })?;
         match answer {
-            Answer::Arm { result, .. } => {
-                result.map(|p| p.unwrap_or(WorldPose::new(0.0, 0.0, 0.0, 0.0)))
-            }
+            Answer::ArmPose(result) => result,
             _ => unreachable_answer("arm"),
         }
     }
@@ -694,21 +700,18 @@ impl Arm for ReplayArm {
         let answer = self
             .shared
             .next(2, "arm", describe(&now), |a, tol| match a {
-                Answer::Arm {
-                    call: ArmCall::MoveTo { target: r },
-                    ..
-                } if (r.x - target.x).abs() <= tol.mm
-                    && (r.y - target.y).abs() <= tol.mm
-                    && (r.z - target.z).abs() <= tol.mm
-                    && (r.theta - target.theta).abs() <= tol.rad =>
+                Answer::ArmMove { target: r, .. }
+                    if (r.x - target.x).abs() <= tol.mm
+                        && (r.y - target.y).abs() <= tol.mm
+                        && (r.z - target.z).abs() <= tol.mm
+                        && (r.theta - target.theta).abs() <= tol.rad =>
                 {
                     Ok(())
                 }
-                Answer::Arm { call, .. } => Err(describe(call)),
-                _ => Err("another device's call".into()),
+                other => Err(describe_answer(other)),
             })?;
         match answer {
-            Answer::Arm { result, .. } => result.map(|_| ()),
+            Answer::ArmMove { result, .. } => result,
             _ => unreachable_answer("arm"),
         }
     }

@@ -169,9 +169,7 @@ impl TrackingEstimator {
             })?;
         Ok([p.x, p.y])
     }
-}
 
-impl TrackingEstimator {
     /// Of `parts` (found in a frame taken at `pose`), the unmerged one
     /// nearest the track within the gate, with its position; `None` when
     /// none is.

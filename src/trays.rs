@@ -7,7 +7,7 @@
 use vgr_cell::{Calibration, CellConfig, Devices, SortingCell, TrayRecord};
 use vgr_hal::{ErrorType, GripOutcome, Gripper};
 use vgr_sim::{
-    GraspReason, PartClass, PartLocation, SimArm, SimCamera, SimCell, SimGripper, TrayConfig,
+    GraspReason, PartClass, PartLocation, SimArm, SimCamera, SimCell, SimGripper, Tray, TrayConfig,
     lay_out_tray,
 };
 
@@ -33,6 +33,8 @@ pub struct TrayScore {
     /// near (within 45 mm of where the part really is): 0 when every part
     /// is accounted for.
     pub unaccounted: usize,
+    /// The tray as laid out: its parts and their true gaps.
+    pub tray: Tray,
     /// The cell's record.
     pub record: TrayRecord,
     /// The simulator's report of every close.
@@ -126,10 +128,11 @@ pub fn run_tray(
         first_try: record.sorted_first_try(),
         neighbour_collisions: collisions,
         unaccounted: 0,
+        tray: layout,
         record,
         grasps: gripper.reports,
     };
-    for part in &layout.parts {
+    for part in &score.tray.parts {
         let state = sim
             .part(part.id)
             .ok_or("a tray part vanished from the simulator")?;

@@ -125,3 +125,218 @@ fn every_part_of_a_tray_is_accounted_for_and_no_neighbour_is_hit() {
         }
     }
 }
+
+/// A clear-table run of a hand-laid scene, with the simulator's count of
+/// closes that met a neighbour.
+fn clear(
+    sim: &SimCell,
+    config: CellConfig,
+) -> (vgr::cell::TrayRecord, usize, Vec<vgr::sim::GraspReport>) {
+    let clock = sim.clone();
+    let mut cell = vgr::cell::SortingCell::new(config, tray_devices(sim), calibration())
+        .expect("valid")
+        .with_clock(move || clock.time().as_secs_f64());
+    let record = cell.clear_table();
+    let gripper = cell.into_devices().gripper;
+    (record, gripper.neighbour_collisions, gripper.reports)
+}
+
+/// Touching pairs — a plug against a crushed cup (a small part against a
+/// large one), two good cups side by side — are never grasped across both
+/// parts: the simulator reports no close on two parts and no finger on a
+/// neighbour, the two cups end in their bin, and a part of the plug's pair
+/// that is not in its bin is listed as left.
+#[test]
+fn a_touching_pair_is_separated_and_never_grasped_across_both_parts() {
+    let sim = SimCell::new(SimConfig::default(), 23).expect("default sim");
+    let check = |what: &str, all_sorted: bool| {
+        let (record, collisions, reports) = clear(&sim, CellConfig::default());
+        assert_eq!(collisions, 0, "{what}");
+        assert!(
+            reports
+                .iter()
+                .all(|r| !matches!(r.reason, vgr::sim::GraspReason::TwoParts)),
+            "{what}: {reports:?}"
+        );
+        for state in sim
+            .parts()
+            .iter()
+            .filter(|p| p.location != PartLocation::Gone)
+        {
+            let bin = if state.part.intact() {
+                "accept"
+            } else {
+                "reject"
+            };
+            let listed = record
+                .left
+                .iter()
+                .any(|l| (l.at[0] - state.pose.x).hypot(l.at[1] - state.pose.y) < 45.0);
+            if state.location == PartLocation::Table && !all_sorted {
+                assert!(
+                    listed,
+                    "{what}: the {} is on the table but not listed",
+                    state.part.name()
+                );
+                continue;
+            }
+            assert_eq!(
+                state.location,
+                PartLocation::Bin(bin.into()),
+                "{what}: the {}: {:?}; left {:?}",
+                state.part.name(),
+                record
+                    .cycles
+                    .iter()
+                    .map(|r| r.outcome.to_string())
+                    .collect::<Vec<_>>(),
+                record.left
+            );
+        }
+    };
+    // Tray 12's plug and crushed cup touch (its ground truth says so); the
+    // rest of the tray is taken away.
+    let tray = vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 12).expect("fits");
+    let (i, j) = tray
+        .touching_pairs()
+        .into_iter()
+        .find(|&(i, j)| {
+            let mut parts = [tray.parts[i].part, tray.parts[j].part];
+            parts.sort_by_key(|p| p.name());
+            parts == [LibraryPart::CrushedCup, LibraryPart::Plug]
+        })
+        .expect("tray 12 has a plug touching a crushed cup");
+    for (k, part) in tray.parts.iter().enumerate() {
+        if k != i && k != j {
+            sim.remove_part(part.id).expect("placed");
+        }
+    }
+    // The plug lies along the crushed cup's side, where the cup's own
+    // grasps close, and the cup boxes the plug in: either may be left, but
+    // then listed.
+    check("a plug against a crushed cup", false);
+    // Two good cups (radius 35) 70.2 mm apart: a 0.2 mm gap.
+    sim.clear_parts();
+    for y in [-35.1, 35.1] {
+        sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(60.0, y, 0.0))
+            .expect("fits");
+    }
+    check("two good cups side by side", true);
+}
+
+/// Neighbours lower than the fingertips are passed over: a good cup ringed
+/// by six plugs (14 mm tall, 11 mm off its rim, closing every direction to
+/// fingers that went down to the table) is grasped first try over them, as
+/// the eye camera measures their height; then the plugs are cleared too.
+#[test]
+fn low_neighbours_are_passed_over() {
+    let sim = SimCell::new(SimConfig::default(), 24).expect("default sim");
+    let (cx, cy) = (40.0, 0.0);
+    let cup = sim
+        .place_part(LibraryPart::GoodCup.part(), PartPose::new(cx, cy, 0.0))
+        .expect("fits");
+    for k in 0..6 {
+        let a = f64::from(k) * std::f64::consts::FRAC_PI_3;
+        // The plug's long axis tangent to the ring, its tab outwards.
+        let (x, y) = (cx + 53.0 * a.cos(), cy + 53.0 * a.sin());
+        sim.place_part(
+            LibraryPart::Plug.part(),
+            PartPose::new(x, y, a - std::f64::consts::FRAC_PI_2),
+        )
+        .expect("fits");
+    }
+    let mut config = CellConfig::default();
+    // The cup first, while the plugs are all around it.
+    config.tray.order = vgr::cell::PickOrder::Largest;
+    let (record, collisions, _) = clear(&sim, config);
+    let first = &record.cycles[0];
+    assert!(first.outcome.is_sorted(), "{}", first.outcome);
+    assert_eq!(first.attempts.len(), 1);
+    assert_eq!(
+        sim.part(cup).expect("placed").location,
+        PartLocation::Bin("accept".into())
+    );
+    let plan = first.plan.as_ref().expect("planned");
+    assert_eq!(
+        plan.rejections().neighbour,
+        0,
+        "the plugs are below the fingers"
+    );
+    assert_eq!(collisions, 0);
+    assert_eq!(record.sorted(), 7, "{:?}", record.left);
+}
+
+/// Touching parts in a simulated frame are separated into their own
+/// areas: each piece of the pair's blob has the area the part has in the
+/// same view when it lies there alone (found by the single-part target
+/// finder), within 3 %. The pairs: tray 12's plug against a crushed cup,
+/// and two good cups 0.2 mm apart; the camera above the pair.
+#[test]
+fn touching_parts_in_a_frame_are_separated_into_their_own_areas() {
+    use vgr::hal::{Arm, Camera};
+    let sim = SimCell::new(SimConfig::default(), 25).expect("default sim");
+    let vision = CellConfig::default().vision;
+    let parts_config = vgr::vision::PartsConfig {
+        level: vision.target.level,
+        filter: vision.target.filter,
+        ..vgr::vision::PartsConfig::default()
+    };
+    let tray = vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 12).expect("fits");
+    let (i, j) = tray
+        .touching_pairs()
+        .into_iter()
+        .find(|&(i, j)| {
+            let mut parts = [tray.parts[i].part, tray.parts[j].part];
+            parts.sort_by_key(|p| p.name());
+            parts == [LibraryPart::CrushedCup, LibraryPart::Plug]
+        })
+        .expect("tray 12 has a plug touching a crushed cup");
+    let cases = [
+        [
+            (tray.parts[i].part, tray.parts[i].pose),
+            (tray.parts[j].part, tray.parts[j].pose),
+        ],
+        [
+            (LibraryPart::GoodCup, PartPose::new(30.0, -35.1, 0.0)),
+            (LibraryPart::GoodCup, PartPose::new(30.0, 35.1, 0.0)),
+        ],
+    ];
+    let mut arm = sim.arm();
+    let mut camera = sim.eye_camera();
+    for case in cases {
+        let (x, y) = (
+            (case[0].1.x + case[1].1.x) / 2.0,
+            (case[0].1.y + case[1].1.y) / 2.0,
+        );
+        arm.move_to(vgr::kinematics::WorldPose::new(x, y, 200.0, 0.0))
+            .expect("in reach");
+        let alone: Vec<u64> = case
+            .iter()
+            .map(|&(part, pose)| {
+                sim.clear_parts();
+                sim.place_part(part.part(), pose).expect("fits");
+                let frame = camera.capture().expect("frame");
+                vgr::vision::find_target(&frame.image, &vision.target)
+                    .expect("one part")
+                    .blob
+                    .area
+            })
+            .collect();
+        sim.clear_parts();
+        for &(part, pose) in &case {
+            sim.place_part(part.part(), pose).expect("fits");
+        }
+        let frame = camera.capture().expect("frame");
+        let found = vgr::vision::find_parts(&frame.image, &parts_config).expect("valid");
+        assert_eq!(found.len(), 2, "{case:?}: {} parts", found.len());
+        assert!(found.iter().all(|p| p.split_from == Some(2) && !p.merged));
+        let mut areas: Vec<u64> = found.iter().map(|p| p.blob.area).collect();
+        let mut truth = alone.clone();
+        areas.sort_unstable();
+        truth.sort_unstable();
+        for (a, t) in areas.iter().zip(&truth) {
+            let error = (*a as f64 - *t as f64).abs() / *t as f64;
+            assert!(error < 0.03, "{case:?}: piece {a} px vs {t} px alone");
+        }
+    }
+}

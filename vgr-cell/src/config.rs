@@ -73,8 +73,10 @@ pub enum PickOrder {
 pub struct TrayPolicy {
     /// Which part next. Default [`PickOrder::MostIsolated`].
     pub order: PickOrder,
-    /// Clearance kept between the fingers and any neighbour, mm (the
-    /// neighbours' mask is grown by it before planning). Default 4.
+    /// Clearance kept between the fingers (and the body) and any neighbour
+    /// that reaches them, mm: sideways (the neighbours' mask is grown by it
+    /// before planning) and above (a neighbour counts when its top comes
+    /// within it of the fingertips, or of the body's underside). Default 4.
     pub clearance_mm: f64,
     /// Most cycles one tray may take, at most [`MAX_TRAY_CYCLES`]: a part
     /// that cannot be cleared is left, not tried for ever. Default 40.
@@ -82,11 +84,18 @@ pub struct TrayPolicy {
     /// A part the cell failed to sort is tried again this many times before
     /// it is left with its reason. Default 1.
     pub retries_per_part: u32,
-    /// The tallest a neighbour may be, mm: when the gripper's body comes
-    /// lower than this over a part, the planner keeps the body's footprint
-    /// clear of neighbours too. Default 60 (the library's tallest cup is
-    /// 58 mm).
+    /// The tallest a neighbour may be, mm: a neighbour whose height the eye
+    /// camera could not measure (clipped by the frame's edge, merged with
+    /// another, or not found again in the lifted frame) is taken for this
+    /// tall, so the fingers and the body keep clear of it. Default 60 (the
+    /// library's tallest cup is 58 mm).
     pub tallest_part_mm: f64,
+    /// The shallowest grasp the cell takes, mm below the part's top: when no
+    /// grasp at `motion.grasp_depth_mm` keeps clear of the neighbours, the
+    /// plan is tried again this deep, with fingers and body that much
+    /// higher over them. Default 6 (well above the fingers' 1 mm least
+    /// engagement, and within the eye camera's ±3 mm on a part's height).
+    pub shallowest_grasp_mm: f64,
 }
 
 /// Most cycles a tray may take.
@@ -100,6 +109,7 @@ impl Default for TrayPolicy {
             max_cycles: 40,
             retries_per_part: 1,
             tallest_part_mm: 60.0,
+            shallowest_grasp_mm: 6.0,
         }
     }
 }
@@ -614,6 +624,7 @@ impl CellConfig {
         at_most("tray.max_cycles", self.tray.max_cycles, MAX_TRAY_CYCLES)?;
         at_most("tray.retries_per_part", self.tray.retries_per_part, 10)?;
         finite("tray.tallest_part_mm", self.tray.tallest_part_mm)?;
+        positive("tray.shallowest_grasp_mm", self.tray.shallowest_grasp_mm)?;
         if !(self.tray.clearance_mm.is_finite() && (0.0..=20.0).contains(&self.tray.clearance_mm)) {
             return Err(Error::config(
                 "tray.clearance_mm",

@@ -282,8 +282,7 @@ where
             &pose,
             self.config,
             &planner,
-            self.tray.as_ref().and_then(|t| t.tracker.as_deref()),
-            self.tray.as_ref().and_then(|t| t.part_top_mm),
+            self.tray.as_ref(),
         )
         .map_err(|e| self.vision_fault(e))?;
         let Some(planned) = planned else {
@@ -309,8 +308,7 @@ where
     ) -> Result<Option<(vgr_grasp::Grasp, GraspPose)>, CycleOutcome> {
         let c = self.config;
         let obs = &planned.measurement;
-        let grasp_z = (obs.part_top_mm - c.motion.grasp_depth_mm.min(obs.part_top_mm / 2.0))
-            .max(c.motion.min_tool_z_mm);
+        let grasp_z = (obs.part_top_mm - obs.grasp_depth_mm).max(c.motion.min_tool_z_mm);
         let closure = c.grasping.require_force_closure;
         for grasp in planned
             .plan

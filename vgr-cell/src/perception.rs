@@ -6,11 +6,12 @@ use image::GrayImage;
 use vgr_grasp::{Gripper, Obstacles, PlanReport, plan_grasp, plan_grasp_among};
 use vgr_kinematics::WorldPose;
 use vgr_vision::{
-    PartsConfig, VisionError, boundary_image, fill_holes, find_parts, find_target, label_blobs,
-    measure_side_gap,
+    FoundPart, PartsConfig, VisionError, boundary_image, fill_holes, find_parts, find_target,
+    label_blobs, measure_side_gap,
 };
 
 use crate::positioning::TrackingEstimator;
+use crate::tray_cycle::TrayCycle;
 
 use crate::config::{CellConfig, VisionConfig};
 use crate::error::Error;
@@ -107,19 +108,22 @@ pub(crate) struct Planned {
 /// Measures the part at `pose` and plans a grasp on it: `Ok(None)` when the
 /// eye camera does not see it.
 ///
-/// With `tracker` (a tray's part), the part is the one the tracker follows
-/// (see [`TrackingEstimator`]), and everything else in the frame is an
-/// obstacle the fingers keep `tray.clearance_mm` away from. `part_top_mm`,
-/// when given, replaces the side camera's height of the part.
+/// With `tray` (a tray's part), the part is the one its tracker follows
+/// (see [`TrackingEstimator`]), and every neighbour that reaches above the
+/// fingertips (or the body's underside) is an obstacle the fingers (or the
+/// body) keep `tray.clearance_mm` away from; see [`Neighbours`]. When no
+/// grasp is clear at the configured depth, the plan is tried again at
+/// `tray.shallowest_grasp_mm`, which lifts fingers and body over more
+/// neighbours. The tray's measured top replaces the side camera's.
 pub(crate) fn observe_and_plan(
     eye: &GrayImage,
     side: &GrayImage,
     pose: &WorldPose,
     config: &CellConfig,
     planner: &vgr_grasp::PlannerConfig,
-    tracker: Option<&TrackingEstimator>,
-    part_top_mm: Option<f64>,
+    tray: Option<&TrayCycle>,
 ) -> Result<Option<Planned>, Error> {
+    let tracker = tray.and_then(|t| t.tracker.as_deref());
     let (part_mask, neighbours) = match tracker {
         None => match find_target(eye, &config.vision.target) {
             Ok(t) => (t.mask(eye)?, None),
@@ -131,14 +135,15 @@ pub(crate) fn observe_and_plan(
             let Some(part) = tracker.nearest(&parts, pose)? else {
                 return Ok(None);
             };
-            let neighbours = foreground_except(eye, &config.vision, &part.mask);
+            let tops = tray.map_or(&[][..], |t| &t.neighbour_tops[..]);
+            let neighbours = Neighbours::new(eye, &config.vision, part, &parts, tops);
             (part.mask.clone(), Some(neighbours))
         }
     };
-    let gap = measure_side_gap(side, &config.vision.side)?;
-    let part_top_mm = match part_top_mm {
+    let w_px = measure_side_gap(side, &config.vision.side)?.w;
+    let part_top_mm = match tray.and_then(|t| t.part_top_mm) {
         Some(h) => h,
-        None => part_top_height(&config.side_camera, &config.eye_camera, pose, gap.w)?,
+        None => part_top_height(&config.side_camera, &config.eye_camera, pose, w_px)?,
     };
     let px_per_mm = px_per_mm_at_plane(&config.eye_camera, pose, part_top_mm)?;
     let gripper = config.gripper.planner_gripper(px_per_mm);
@@ -151,29 +156,32 @@ pub(crate) fn observe_and_plan(
         .max_by_key(|b| b.area)
         .ok_or(VisionError::NoTarget { blobs: 0 })?;
     let boundary = boundary_image(&mask, &config.vision.shell)?;
-    let plan = match &neighbours {
-        None => plan_grasp(&boundary, blob.centroid, &gripper, planner)?,
+    let depth = config.motion.grasp_depth_mm.min(part_top_mm / 2.0);
+    let (plan, grasp_depth_mm) = match &neighbours {
+        None => (
+            plan_grasp(&boundary, blob.centroid, &gripper, planner)?,
+            depth,
+        ),
         Some(neighbours) => {
-            let clearance = (config.tray.clearance_mm * px_per_mm).ceil() as u32;
-            let mut obstacles = Obstacles::from_mask(neighbours, clearance);
-            // The body comes down to the fingertips plus the finger length:
-            // below the tallest neighbour, its footprint must be clear too.
-            let g = &config.gripper;
-            let body_underside = part_top_mm - config.motion.grasp_depth_mm + g.finger_length_mm;
-            if body_underside < config.tray.tallest_part_mm {
-                obstacles = obstacles.with_body(
-                    (g.max_opening_mm / 2.0 + g.finger_depth_mm) * px_per_mm,
-                    g.body_width_mm / 2.0 * px_per_mm,
-                );
+            let plan_at = |depth: f64| {
+                let obstacles = neighbours.obstacles(config, part_top_mm, depth, px_per_mm);
+                plan_grasp_among(&boundary, blob.centroid, &gripper, planner, &obstacles)
+            };
+            let plan = plan_at(depth)?;
+            let shallow = config.tray.shallowest_grasp_mm;
+            if plan.grasp.is_none() && shallow < depth && plan.rejections().neighbour > 0 {
+                (plan_at(shallow)?, shallow)
+            } else {
+                (plan, depth)
             }
-            plan_grasp_among(&boundary, blob.centroid, &gripper, planner, &obstacles)?
         }
     };
     Ok(Some(Planned {
         measurement: PartMeasurement {
             pose: *pose,
-            w_px: gap.w,
+            w_px,
             part_top_mm,
+            grasp_depth_mm,
             px_per_mm,
             centroid: blob.centroid,
             area_px: blob.area as f64,
@@ -182,6 +190,98 @@ pub(crate) fn observe_and_plan(
         gripper,
         plan,
     }))
+}
+
+/// Farthest a part of the plan's frame may lie from a part of the frame its
+/// height was measured in and still be taken for it, px.
+const SAME_BLOB_PX: f64 = 15.0;
+
+/// The neighbours of a tray part in the plan's frame, with the heights
+/// the eye camera measured for them.
+pub(crate) struct Neighbours {
+    /// Everything the threshold calls part, except the part's own pixels.
+    foreground: GrayImage,
+    /// Each neighbour found as a part whose top was measured: its mask and
+    /// its top, mm. The rest of `foreground` (clipped, merged or unmeasured
+    /// parts, specks) is taken for as tall as `tray.tallest_part_mm`.
+    measured: Vec<(GrayImage, f64)>,
+}
+
+impl Neighbours {
+    fn new(
+        eye: &GrayImage,
+        vision: &VisionConfig,
+        part: &FoundPart,
+        parts: &[FoundPart],
+        tops: &[(Pixel, f64)],
+    ) -> Self {
+        let measured = parts
+            .iter()
+            .filter(|p| !std::ptr::eq(*p, part))
+            .filter_map(|p| {
+                let (u, v) = p.blob.centroid;
+                let (_, top) = tops
+                    .iter()
+                    .map(|&(c, top)| ((c.0 - u).hypot(c.1 - v), top))
+                    .filter(|&(d, _)| d <= SAME_BLOB_PX)
+                    .min_by(|a, b| a.0.total_cmp(&b.0))?;
+                Some((p.mask.clone(), top))
+            })
+            .collect();
+        Self {
+            foreground: foreground_except(eye, vision, &part.mask),
+            measured,
+        }
+    }
+
+    /// The neighbours' pixels that may reach above `z` mm (`clearance`
+    /// included): the whole foreground, less the measured parts whose top
+    /// is lower. Empty when even the tallest part stays below.
+    fn above(&self, z: f64, tallest: f64) -> GrayImage {
+        if tallest <= z {
+            // Only measured parts could be taller than the tallest allowed.
+            let mut mask = GrayImage::new(self.foreground.width(), self.foreground.height());
+            for (m, _) in self.measured.iter().filter(|(_, top)| *top > z) {
+                for (out, px) in mask.pixels_mut().zip(m.pixels()) {
+                    out[0] |= px[0];
+                }
+            }
+            return mask;
+        }
+        let mut mask = self.foreground.clone();
+        for (m, _) in self.measured.iter().filter(|(_, top)| *top <= z) {
+            for (out, px) in mask.pixels_mut().zip(m.pixels()) {
+                if px[0] != 0 {
+                    out[0] = 0;
+                }
+            }
+        }
+        mask
+    }
+
+    /// The obstacles of a grasp `depth` mm below the part's top at
+    /// `part_top_mm`: for the fingers, the neighbours above the fingertips;
+    /// for the body (`gripper.finger_length_mm` higher), those above its
+    /// underside; each less `tray.clearance_mm`, and grown by it.
+    fn obstacles(
+        &self,
+        config: &CellConfig,
+        part_top_mm: f64,
+        depth: f64,
+        px_per_mm: f64,
+    ) -> Obstacles {
+        let clearance = config.tray.clearance_mm;
+        let tallest = config.tray.tallest_part_mm;
+        let g = &config.gripper;
+        let fingertips = part_top_mm - depth;
+        let body_underside = fingertips + g.finger_length_mm;
+        let grow = (clearance * px_per_mm).ceil() as u32;
+        Obstacles::from_mask(&self.above(fingertips - clearance, tallest), grow).with_body_among(
+            &self.above(body_underside - clearance, tallest),
+            (g.max_opening_mm / 2.0 + g.finger_depth_mm) * px_per_mm,
+            g.body_width_mm / 2.0 * px_per_mm,
+        )
+    }
 }
 
 #[cfg(test)]
@@ -208,6 +308,61 @@ mod tests {
         assert!(!l.touches_border);
         let empty = GrayImage::from_pixel(640, 480, Luma([60]));
         assert_eq!(look(&empty, &config).expect("usable"), None);
+    }
+
+    /// Three drawn discs: the part at x = 60, a neighbour whose top the
+    /// eye camera measured at 14 mm at x = 160, one it did not at x = 260.
+    #[test]
+    fn neighbours_count_for_the_fingers_and_the_body_only_when_they_reach_them() {
+        let image = GrayImage::from_fn(320, 120, |x, y| {
+            let inside = |cx: f64| (f64::from(x) - cx).hypot(f64::from(y) - 60.0) <= 30.0;
+            Luma([if inside(60.0) || inside(160.0) || inside(260.0) {
+                210
+            } else {
+                60
+            }])
+        });
+        let config = CellConfig::default();
+        let parts = find_parts(&image, &parts_config(&config.vision)).expect("valid");
+        assert_eq!(parts.len(), 3);
+        let at = |x: f64| {
+            parts
+                .iter()
+                .find(|p| (p.blob.centroid.0 - x).abs() < 1.0)
+                .expect("drawn")
+        };
+        let low = at(160.0).blob.centroid;
+        // Measured a few pixels off, as between two frames.
+        let tops = [((low.0 + 3.0, low.1 - 2.0), 14.0)];
+        let n = Neighbours::new(&image, &config.vision, at(60.0), &parts, &tops);
+        let lit = |mask: &GrayImage, x: u32| mask.get_pixel(x, 60)[0] != 0;
+        let tallest = config.tray.tallest_part_mm;
+        // Below 14 mm both neighbours reach; above, only the unmeasured
+        // one (taken for the tallest part); above the tallest, none. The
+        // part itself never.
+        for (z, measured, unmeasured) in [
+            (10.0, true, true),
+            (20.0, false, true),
+            (70.0, false, false),
+        ] {
+            let mask = n.above(z, tallest);
+            assert!(!lit(&mask, 60), "z {z}");
+            assert_eq!(lit(&mask, 160), measured, "z {z}");
+            assert_eq!(lit(&mask, 260), unmeasured, "z {z}");
+        }
+        // A cup 58 mm tall grasped 15 mm down: fingertips at 43 mm, above
+        // the measured neighbour less the 4 mm clearance; the body's
+        // underside 45 mm higher, above every neighbour.
+        let obstacles = n.obstacles(&config, 58.0, 15.0, 1.0);
+        assert!(!obstacles.is_occupied(160, 60));
+        assert!(obstacles.is_occupied(260, 60));
+        assert!(!obstacles.is_body_occupied(260, 60));
+        // A 22 mm part grasped 11 mm down: the fingertips at 11 mm meet both,
+        // and the body's underside at 56 mm meets the unmeasured one.
+        let obstacles = n.obstacles(&config, 22.0, 11.0, 1.0);
+        assert!(obstacles.is_occupied(160, 60) && obstacles.is_occupied(260, 60));
+        assert!(!obstacles.is_body_occupied(160, 60));
+        assert!(obstacles.is_body_occupied(260, 60));
     }
 
     #[test]

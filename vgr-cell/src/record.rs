@@ -473,8 +473,15 @@ pub struct PartMeasurement {
     pub pose: WorldPose,
     /// Side-camera gap between tool point and part top, px.
     pub w_px: f64,
-    /// Height of the part's top face, mm (from `w_px`).
+    /// Height of the part's top face, mm (from `w_px`, or on a tray from
+    /// the eye camera's change of scale).
     pub part_top_mm: f64,
+    /// How far below the top face the fingertips close, mm:
+    /// `motion.grasp_depth_mm` or half the part's height, whichever is
+    /// less, or on a tray `tray.shallowest_grasp_mm` when only that clears
+    /// the neighbours.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub grasp_depth_mm: f64,
     /// Eye-camera scale on the part's top face, px/mm.
     pub px_per_mm: f64,
     /// Target centroid in the eye image, px.

@@ -117,6 +117,7 @@ where
                 tracker: None,
                 merged: Vec::new(),
                 part_top_mm: None,
+                neighbour_tops: Vec::new(),
             };
             let (record, tray) = self.run_cycle(observer, Some(tray));
             let (chosen, seen_merged) = match tray {

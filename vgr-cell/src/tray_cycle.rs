@@ -6,8 +6,10 @@ use std::sync::Arc;
 
 use vgr_hal::{Arm, Camera, Frame, Gripper};
 use vgr_kinematics::WorldPose;
+use vgr_vision::FoundPart;
 
 use crate::cycle::Cycle;
+use crate::geometry::Pixel;
 use crate::perception;
 use crate::positioning::TrackingEstimator;
 use crate::record::{CycleOutcome, Station};
@@ -24,6 +26,10 @@ pub(crate) struct TrayCycle {
     /// The part's top height, measured by the eye camera (see
     /// [`Cycle::measure_top_by_motion`]), mm.
     pub(crate) part_top_mm: Option<f64>,
+    /// The tops of the parts in the frame the height was measured in:
+    /// `(centroid px, top mm)`, the part's own among them. The plan's frame
+    /// is taken from the same pose, so its parts lie where these do.
+    pub(crate) neighbour_tops: Vec<(Pixel, f64)>,
 }
 
 /// How far the tray cycle lifts the eye camera to measure a part's height
@@ -89,24 +95,6 @@ where
                 .map(|(_, b)| (b[0] - located[i][0]).hypot(b[1] - located[i][1]))
                 .fold(f64::INFINITY, f64::min)
         };
-        // The side camera measures the height of the part under the tool
-        // as the top of the largest blob below the gripper in its view: a
-        // part nearer it (smaller x) that overlaps our part's y range hides
-        // it. Parts with a clear side view go first; the others clear as
-        // the parts in front of them are taken.
-        let mm_per_px = {
-            let depth = c.eye_camera.position_in_world(pose).z - tracker.plane_z;
-            depth.max(1.0) / c.eye_camera.focal_px
-        };
-        let radius =
-            |i: usize| (parts[i].blob.area as f64 / std::f64::consts::PI).sqrt() * mm_per_px;
-        let side_clear = |i: usize| {
-            (0..parts.len()).all(|j| {
-                j == i
-                    || located[j][0] >= located[i][0]
-                    || (located[j][1] - located[i][1]).abs() > radius(i) + radius(j)
-            })
-        };
         let (cx, cy) = (c.eye_camera.cx, c.eye_camera.cy);
         let score = |i: usize| -> f64 {
             let p = &parts[i];
@@ -123,29 +111,30 @@ where
                 !parts[i].merged && !parts[i].blob.touches_border && !near_excluded(&located[i])
             })
             .collect();
-        let clear: Vec<usize> = choosable
-            .iter()
-            .copied()
-            .filter(|&i| side_clear(i))
-            .collect();
-        let pool = if clear.is_empty() { &choosable } else { &clear };
-        let best = pool
+        let best = choosable
             .iter()
             .copied()
             .max_by(|&a, &b| score(a).total_cmp(&score(b)));
         Ok(best.map(|i| tracker.starting_at(located[i])))
     }
 
-    /// A tray part's top height from the eye camera alone: its blob's area
-    /// here and `STEREO_LIFT_MM` higher. A part's image scales as one over
-    /// its depth below the camera, so with the camera's optical centre at
-    /// heights `Z₀` and `Z₁` and the areas `A₀`, `A₁`, the top is at
-    /// `h = (Z₁ − r·Z₀) / (1 − r)`, `r = √(A₀/A₁)` (derived from
-    /// `√A ∝ 1/(Z − h)`). On a tray the side camera cannot give it: it looks
-    /// along x, and any part in its line of sight before or behind this one
-    /// merges with it in its view. Leaves `part_top_mm` unset (the side
-    /// camera's value is used) when the part is not found in both frames
-    /// or the answer is not a height between the table and the camera.
+    /// A tray part's top height from the eye camera alone, and its
+    /// neighbours': every part's outline here and `STEREO_LIFT_MM` higher.
+    /// The camera rises straight up, so the top face's image shrinks about
+    /// the principal point by `s = (Z₀ − h)/(Z₁ − h)` with the optical
+    /// centre at heights `Z₀`, `Z₁` and the top at `h`. The parts are taken
+    /// for prisms (vertical sides): in any image direction in which the
+    /// silhouette reaches out from the principal point, its far edge is the
+    /// top face's (the sides seen in perspective lie inside it), so the
+    /// ratio of the two frames' reaches in that direction is `s`, and
+    /// `h = (Z₀ − s·Z₁)/(1 − s)` (see `top_from_reaches`). On a tray the
+    /// side camera cannot give the height: it looks along x, and any part
+    /// in its line of sight before or behind this one merges with it in its
+    /// view. Leaves `part_top_mm` unset (the side camera's value is used)
+    /// when the part is not found in both frames or the answer is not a
+    /// height between the table and the camera; a neighbour without an
+    /// answer is left out of `neighbour_tops` (the planner takes it for the
+    /// tallest part).
     pub(crate) fn measure_top_by_motion(&mut self) -> Result<(), CycleOutcome> {
         let Some(tracker) = self.tray.as_ref().and_then(|t| t.tracker.clone()) else {
             return Ok(());
@@ -155,34 +144,173 @@ where
         if !self.config.envelope.contains(&high) {
             return Ok(());
         }
-        let area_at = |cycle: &mut Self, pose: &WorldPose| -> Result<Option<f64>, CycleOutcome> {
+        let parts_at = |cycle: &mut Self| -> Result<Vec<FoundPart>, CycleOutcome> {
             let frame = cycle.capture_eye()?;
             let found = vgr_vision::find_parts(&frame.image, &tracker.parts)
                 .map_err(|e| cycle.vision_fault(e.into()))?;
-            Ok(tracker
-                .nearest(&found, pose)
-                .map_err(|e| cycle.vision_fault(e.into()))?
-                .filter(|p| !p.blob.touches_border)
-                .map(|p| p.blob.area as f64))
+            Ok(found
+                .into_iter()
+                .filter(|p| !p.merged && !p.blob.touches_border)
+                .collect())
         };
-        let a_low = area_at(self, &low)?;
+        let seen_low = parts_at(self)?;
+        let target = tracker
+            .nearest(&seen_low, &low)
+            .map_err(|e| self.vision_fault(e.into()))?
+            .cloned();
         self.move_to(high, Station::ObservationPose)?;
-        let a_high = area_at(self, &high)?;
+        let seen_high = parts_at(self)?;
+        let target_high = tracker
+            .nearest(&seen_high, &high)
+            .map_err(|e| self.vision_fault(e.into()))?
+            .cloned();
         self.move_to(low, Station::ObservationPose)?;
-        let (Some(a0), Some(a1)) = (a_low, a_high) else {
-            return Ok(());
+        let camera = &self.config.eye_camera;
+        let z0 = camera.position_in_world(&low).z;
+        let z1 = camera.position_in_world(&high).z;
+        let centre = (camera.cx, camera.cy);
+        // The part's own top from its areas (the part is under the camera,
+        // its sides hidden by its top, and an area does not change with a
+        // sideways slip of the lift); the slip itself from where its
+        // centroid went, so the neighbours' reaches can allow for it.
+        let (own, slip) = match (&target, &target_high) {
+            (Some(a), Some(b)) => match top_from_areas(a.blob.area, b.blob.area, z0, z1) {
+                Some(h) => {
+                    let s = (z0 - h) / (z1 - h);
+                    let (u, v) = a.blob.centroid;
+                    let predicted = (centre.0 + (u - centre.0) * s, centre.1 + (v - centre.1) * s);
+                    (
+                        Some(h),
+                        (
+                            b.blob.centroid.0 - predicted.0,
+                            b.blob.centroid.1 - predicted.1,
+                        ),
+                    )
+                }
+                None => (None, (0.0, 0.0)),
+            },
+            _ => (None, (0.0, 0.0)),
         };
-        let z0 = self.config.eye_camera.position_in_world(&low).z;
-        let z1 = self.config.eye_camera.position_in_world(&high).z;
-        let r = (a0 / a1).sqrt();
-        let h = (z1 - r * z0) / (1.0 - r);
-        if h.is_finite()
-            && h >= 0.0
-            && h < z0 - 20.0
-            && let Some(tray) = &mut self.tray
-        {
-            tray.part_top_mm = Some(h);
+        let tops = tops_by_motion(&seen_low, &seen_high, centre, slip, z0, z1);
+        if let Some(tray) = &mut self.tray {
+            tray.part_top_mm = own;
+            tray.neighbour_tops = tops;
         }
         Ok(())
     }
+}
+
+/// Farthest a part's centroid in the lifted frame may lie from where its
+/// height predicts it, px (the camera's tilt, the blob's noise, and the
+/// sides seen in perspective, which shrink differently from the top).
+const STEREO_MATCH_PX: f64 = 15.0;
+
+/// Least reach of a silhouette from the principal point for a direction to
+/// measure it by, px (a shorter one is all rounding).
+const MIN_REACH_PX: f64 = 20.0;
+
+/// Polar directions about the principal point the reaches are binned in
+/// (half a degree each: about one pixel of arc 120 px out).
+const REACH_BINS: usize = 720;
+
+/// Fewest directions a height is measured over.
+const MIN_REACH_BINS: usize = 10;
+
+/// Every part of `low` with its top height, from its match in `high` (the
+/// frame `z1 − z0` higher, with the principal point `centre`, its image
+/// moved by `slip` px by the lift's sideways error): `(centroid in low,
+/// top mm)`. A pair matches when the height its reaches give also
+/// carries the low centroid to the high one (image points scale about the
+/// principal point by `(z0 − h)/(z1 − h)`), within `STEREO_MATCH_PX`.
+fn tops_by_motion(
+    low: &[FoundPart],
+    high: &[FoundPart],
+    centre: Pixel,
+    slip: Pixel,
+    z0: f64,
+    z1: f64,
+) -> Vec<(Pixel, f64)> {
+    low.iter()
+        .filter_map(|a| {
+            let (u0, v0) = a.blob.centroid;
+            high.iter()
+                .filter_map(|b| {
+                    let h = top_from_reaches(a, b, centre, slip, z0, z1)?;
+                    let s = (z0 - h) / (z1 - h);
+                    let (pu, pv) = (
+                        centre.0 + slip.0 + (u0 - centre.0) * s,
+                        centre.1 + slip.1 + (v0 - centre.1) * s,
+                    );
+                    let miss = (pu - b.blob.centroid.0).hypot(pv - b.blob.centroid.1);
+                    (miss <= STEREO_MATCH_PX).then_some((miss, h))
+                })
+                .min_by(|x, y| x.0.total_cmp(&y.0))
+                .map(|(_, h)| (a.blob.centroid, h))
+        })
+        .collect()
+}
+
+/// The top height of a part seen as `low` from optical-centre height `z0`
+/// and as `high` from `z1`, from its silhouette's reaches (see
+/// [`Cycle::measure_top_by_motion`]): the median ratio over the polar
+/// directions about `centre` (in `high`, about `centre + slip`, where the
+/// lift's sideways slip moved it) in which it reaches at least `MIN_REACH_PX`
+/// in both frames (at least `MIN_REACH_BINS` of them); `None` unless the
+/// height lies between the table and 20 mm below the camera.
+fn top_from_reaches(
+    low: &FoundPart,
+    high: &FoundPart,
+    centre: Pixel,
+    slip: Pixel,
+    z0: f64,
+    z1: f64,
+) -> Option<f64> {
+    let (r0, r1) = (
+        reaches(low, centre),
+        reaches(high, (centre.0 + slip.0, centre.1 + slip.1)),
+    );
+    let mut ratios: Vec<f64> = r0
+        .iter()
+        .zip(&r1)
+        .filter(|&(&a, &b)| a >= MIN_REACH_PX && b >= MIN_REACH_PX)
+        .map(|(a, b)| b / a)
+        .collect();
+    if ratios.len() < MIN_REACH_BINS {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let s = ratios[ratios.len() / 2];
+    let h = (z0 - s * z1) / (1.0 - s);
+    (h.is_finite() && h >= 0.0 && h < z0 - 20.0).then_some(h)
+}
+
+/// How far the part's silhouette reaches from `centre` along each of
+/// `REACH_BINS` polar directions, px (to its pixels' outer edges; negative
+/// where it has no pixel). A polar direction about the principal point is
+/// the same in both frames, because the camera only rises.
+fn reaches(part: &FoundPart, centre: Pixel) -> Vec<f64> {
+    let mut reach = vec![f64::NEG_INFINITY; REACH_BINS];
+    let bb = part.blob.bbox;
+    for y in bb.top..=bb.bottom {
+        for x in bb.left..=bb.right {
+            if part.mask.get_pixel_checked(x, y).is_none_or(|p| p[0] == 0) {
+                continue;
+            }
+            let (dx, dy) = (f64::from(x) - centre.0, f64::from(y) - centre.1);
+            let turn = dy.atan2(dx) / std::f64::consts::TAU + 0.5;
+            let bin = ((turn * REACH_BINS as f64) as usize).min(REACH_BINS - 1);
+            reach[bin] = reach[bin].max(dx.hypot(dy) + 0.5);
+        }
+    }
+    reach
+}
+
+/// The top height that makes a blob of `area_low` px at camera height `z0`
+/// one of `area_high` px at `z1`: `√A ∝ 1/(Z − h)`, so with
+/// `r = √(A₀/A₁)`, `h = (Z₁ − r·Z₀)/(1 − r)`; `None` unless it lies
+/// between the table and 20 mm below the camera.
+fn top_from_areas(area_low: u64, area_high: u64, z0: f64, z1: f64) -> Option<f64> {
+    let r = (area_low as f64 / area_high as f64).sqrt();
+    let h = (z1 - r * z0) / (1.0 - r);
+    (h.is_finite() && h >= 0.0 && h < z0 - 20.0).then_some(h)
 }

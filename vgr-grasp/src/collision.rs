@@ -87,7 +87,8 @@ pub(crate) fn swept_obstacle_pixels(
 }
 
 /// Counts obstacle pixels under the gripper body's footprint of the grasp
-/// `p1`–`p2` (see [`Obstacles::with_body`]), up to `tolerance + 1`.
+/// `p1`–`p2` (see [`Obstacles::with_body`] and
+/// [`Obstacles::with_body_among`]), up to `tolerance + 1`.
 pub(crate) fn body_obstacle_pixels(
     obstacles: &Obstacles,
     p1: (f64, f64),
@@ -119,7 +120,7 @@ pub(crate) fn body_obstacle_pixels(
             let (s, t) = (rx * ax + ry * ay, -rx * ay + ry * ax);
             if s.abs() <= half_length
                 && t.abs() <= half_width
-                && obstacles.is_occupied(x as i32, y as i32)
+                && obstacles.is_body_occupied(x as i32, y as i32)
             {
                 count += 1;
                 if count > tolerance {

@@ -232,3 +232,46 @@ fn a_neighbour_under_the_body_blocks_only_when_the_body_is_checked() {
         None
     );
 }
+
+/// The body may have its own obstacles: a post only the body could reach
+/// (taller than its underside, but not one the fingers meet) blocks grasps
+/// whose body covers it and no others, and the fingers' obstacles stay the
+/// fingers'.
+#[test]
+fn the_body_checks_its_own_obstacles_and_the_fingers_theirs() {
+    let (image, c) = square(24);
+    let config = PlannerConfig::default();
+    // Posts beside the part across the x axis, as above, in the body's mask
+    // only: the fingers' mask is empty.
+    let posts = mask(&[(56, 74, 8, 4), (56, 42, 8, 4)]);
+    let body_only =
+        Obstacles::from_mask(&GrayImage::new(SIZE, SIZE), 0).with_body_among(&posts, 30.0, 20.0);
+    assert!(!body_only.is_occupied(58, 75));
+    assert!(body_only.is_body_occupied(58, 75));
+    let report = plan_grasp_among(&image, c, &gripper(), &config, &body_only).expect("valid");
+    assert!(report.rejections().neighbour > 0);
+    for g in every_grasp(&report) {
+        let (dx, dy) = (g.p2.0 - g.p1.0, g.p2.1 - g.p1.1);
+        let len = dx.hypot(dy);
+        let (ax, ay) = (dx / len, dy / len);
+        let hits = posts
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p[0] != 0)
+            .any(|(x, y, _)| {
+                let (rx, ry) = (f64::from(x) - g.center.0, f64::from(y) - g.center.1);
+                (rx * ax + ry * ay).abs() <= 30.0 && (-rx * ay + ry * ax).abs() <= 20.0
+            });
+        assert!(!hits, "{g:?}");
+    }
+    // Neighbours low enough for the body to pass over (an empty body mask)
+    // leave every grasp the plain planner finds, fingers permitting.
+    let body_clear = Obstacles::from_mask(&GrayImage::new(SIZE, SIZE), 0).with_body_among(
+        &GrayImage::new(SIZE, SIZE),
+        30.0,
+        20.0,
+    );
+    let among = plan_grasp_among(&image, c, &gripper(), &config, &body_clear).expect("valid");
+    let plain = plan_grasp(&image, c, &gripper(), &config).expect("valid");
+    assert_eq!(among.grasp, plain.grasp);
+    assert_eq!(among.rejections().neighbour, 0);
+}

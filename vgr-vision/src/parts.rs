@@ -28,6 +28,14 @@ pub struct PartsConfig {
     pub core_fraction: f64,
     /// Smallest core that counts as a part's, px (default 20).
     pub min_core_area: u64,
+    /// A peak of the distance below the cores' level is a part of its own
+    /// when the saddle that joins it to the rest is below this fraction of
+    /// the lower peak (default 0.7, in `(0, 1)`; see [`find_parts`]'
+    /// method).
+    pub neck_fraction: f64,
+    /// Smallest region above such a saddle that counts as a part's, px
+    /// (default 100, the size filter's default least area).
+    pub min_piece_area: u64,
     /// A blob that stays whole is marked merged when its area over its
     /// convex hull's is below this (default 0.8, in `[0, 1]`; 0 never
     /// marks it). Two equal discs touching at a point have 0.88 and are
@@ -45,6 +53,8 @@ impl Default for PartsConfig {
             separate: true,
             core_fraction: 0.5,
             min_core_area: 20,
+            neck_fraction: 0.7,
+            min_piece_area: 100,
             min_solidity: 0.8,
         }
     }
@@ -58,6 +68,12 @@ impl PartsConfig {
             return Err(VisionError::InvalidParameter {
                 name: "core_fraction",
                 reason: format!("must be in (0, 1), got {}", self.core_fraction),
+            });
+        }
+        if !(self.neck_fraction > 0.0 && self.neck_fraction < 1.0) {
+            return Err(VisionError::InvalidParameter {
+                name: "neck_fraction",
+                reason: format!("must be in (0, 1), got {}", self.neck_fraction),
             });
         }
         if !(0.0..=1.0).contains(&self.min_solidity) {
@@ -94,26 +110,42 @@ pub struct FoundPart {
 /// Threshold and label as [`find_target`](crate::find_target) does, then
 /// look at each blob that passes the filter. Parts that touch make one
 /// blob whose silhouette is pinched where they meet. Inside the blob, the
-/// distance to the background (a 3-4 chamfer distance) has a ridge along
-/// each part and falls towards the pinch. The blob's **cores**, where that
-/// distance is at least `core_fraction` of its maximum, therefore fall
-/// apart into one piece per part. With two or more cores of at least
-/// `min_core_area` each, the blob is split: the cores grow back outwards
-/// together, in order of falling distance (a watershed on the distance),
-/// so each pixel joins the core it is nearest along the inside of the
-/// blob, and the split runs along the pinch.
+/// distance to the background (a 3-4 chamfer distance) has a peak in each
+/// part and falls to a saddle at the pinch. The distance is flooded from
+/// the top down (a watershed): each pixel joins the region of its
+/// neighbours, and where two regions meet, at a saddle of distance `s`,
+/// they stay apart in two cases.
+///
+/// - **Both are cores**: each holds `min_core_area` pixels at least
+///   `core_fraction` of the blob's largest distance, and `s` is below that
+///   level. The cores of two parts of similar size fall apart there.
+/// - **One is not a core, the neck is narrow for both, and both are big**:
+///   `s < neck_fraction × min(peak₁, peak₂)`, and each region already holds
+///   `min_piece_area` pixels. This finds a small part touching a large one,
+///   which never reaches the large one's core level (a plug against a
+///   cup); the lobes of a crumpled part join their own part at a wide
+///   neck, so they stay with it.
+///
+/// Otherwise the two regions are one. The regions that stay apart are the
+/// pieces; every pixel belongs to the region it was flooded from, so a
+/// split runs along the pinch.
 ///
 /// # Limits
 ///
-/// - **Two parts touching along a wide contact** (two boxes side by side)
-///   have no pinch. Their blob keeps one core and comes back whole. If its
+/// - **Two parts touching along a wide contact** (two boxes side by side,
+///   or tall parts whose sides, seen in perspective, bridge the gap) have
+///   no pinch. Their blob keeps one core and comes back whole. If its
 ///   convexity (area over convex-hull area) is below `min_solidity`, or its
-///   area above the filter's largest, it is marked
-///   [`FoundPart::merged`] rather than taken for one part.
+///   area above the filter's largest, it is marked [`FoundPart::merged`]
+///   rather than taken for one part.
 /// - **One part with a waist** (a dumbbell, an elbow) can split like two
 ///   touching parts. `core_fraction` sets how deep a waist must be: at the
 ///   default 0.5, a waist narrower than half the part's widest inscribed
-///   circle splits it.
+///   circle splits it. For peaks below the cores' level, `neck_fraction`
+///   does: on the simulator's library, every part alone, at 24 headings
+///   and two heights, keeps a ratio of saddle to lower peak of at least
+///   0.75 (the sleeve's ring; the cups 0.89 and up), so none splits at the
+///   default 0.7.
 /// - **Pieces that fail the filter** are not returned as parts. When
 ///   splitting would leave a piece below the smallest accepted area, the
 ///   blob stays whole and is marked merged.
@@ -208,7 +240,8 @@ fn blob_mask(labels: &[u32], label: u32, w: u32, h: u32) -> GrayImage {
     GrayImage::from_raw(w, h, raw).unwrap_or_else(|| GrayImage::new(w, h))
 }
 
-/// The pieces of a blob with two or more cores, or nothing.
+/// The pieces of a blob with two or more parts joined at a neck, or
+/// nothing.
 fn split(mask: &GrayImage, blob: &Blob, config: &PartsConfig) -> Vec<GrayImage> {
     let (w, h) = mask.dimensions();
     let bb = blob.bbox;
@@ -221,40 +254,20 @@ fn split(mask: &GrayImage, blob: &Blob, config: &PartsConfig) -> Vec<GrayImage> 
         .map(|(i, j)| mask.get_pixel(x0 + i as u32, y0 + j as u32)[0] != 0)
         .collect();
     let distance = chamfer(&inside, bw, bh);
-    let max = distance.iter().copied().max().unwrap_or(0);
-    let threshold = (config.core_fraction * f64::from(max)).ceil() as u32;
-    // Label the cores.
-    let mut core_state: Vec<u8> = distance
-        .iter()
-        .map(|&d| u8::from(d >= threshold.max(1)))
-        .collect();
-    let mut core_labels = vec![0u32; bw * bh];
-    let cores = brushfire(
-        &mut core_state,
-        bw as u32,
-        bh as u32,
-        Some(&mut core_labels),
-    );
-    let big: Vec<u32> = cores
-        .iter()
-        .filter(|c| c.area >= config.min_core_area)
-        .map(|c| c.label)
-        .collect();
-    if big.len() < 2 {
+    let region = flood(&inside, &distance, bw, bh, config);
+    let mut roots: Vec<usize> = region.iter().flatten().copied().collect();
+    roots.sort_unstable();
+    roots.dedup();
+    if roots.len() < 2 {
         return Vec::new();
     }
-    // Keep the big cores' labels (renumbered 1..), drop the small ones.
-    let mut region: Vec<u32> = core_labels
+    roots
         .iter()
-        .map(|&l| big.iter().position(|&b| b == l).map_or(0, |k| k as u32 + 1))
-        .collect();
-    grow(&mut region, &inside, &distance, bw, bh);
-    (1..=big.len() as u32)
-        .map(|k| {
+        .map(|&root| {
             let mut piece = GrayImage::new(w, h);
             for j in 0..bh {
                 for i in 0..bw {
-                    if region[j * bw + i] == k {
+                    if region[j * bw + i] == Some(root) {
                         piece.put_pixel(x0 + i as u32, y0 + j as u32, Luma([255]));
                     }
                 }
@@ -262,6 +275,186 @@ fn split(mask: &GrayImage, blob: &Blob, config: &PartsConfig) -> Vec<GrayImage> 
             piece
         })
         .collect()
+}
+
+/// The watershed of `distance` over `inside`, with regions kept apart
+/// only between cores or at narrow necks (see [`find_parts`]' method):
+/// each inside pixel's region, named by its root pixel.
+fn flood(
+    inside: &[bool],
+    distance: &[u32],
+    w: usize,
+    h: usize,
+    config: &PartsConfig,
+) -> Vec<Option<usize>> {
+    let mut order: Vec<usize> = (0..inside.len()).filter(|&k| inside[k]).collect();
+    order.sort_by(|&a, &b| distance[b].cmp(&distance[a]).then(a.cmp(&b)));
+    let largest = order.first().map_or(0, |&k| distance[k]);
+    let mut flood = Flood {
+        w,
+        h,
+        distance,
+        config,
+        core_level: ((config.core_fraction * f64::from(largest)).ceil() as u32).max(1),
+        parent: (0..inside.len()).collect(),
+        peak: vec![0; inside.len()],
+        area: vec![0; inside.len()],
+        core_area: vec![0; inside.len()],
+        owner: vec![None; inside.len()],
+    };
+    // Level by level, from the top: within a level, breadth first from the
+    // pixels that touch a region already, so that regions spread along a
+    // level evenly; then the level's new peaks, each with its plateau.
+    let mut queue = std::collections::VecDeque::new();
+    let mut start = 0;
+    while start < order.len() {
+        let level = distance[order[start]];
+        let end = order[start..]
+            .iter()
+            .position(|&k| distance[k] != level)
+            .map_or(order.len(), |n| start + n);
+        queue.extend(
+            order[start..end]
+                .iter()
+                .copied()
+                .filter(|&k| flood.neighbours(k).any(|n| flood.owner[n].is_some())),
+        );
+        for seed in std::iter::once(None).chain(order[start..end].iter().map(Some)) {
+            if let Some(&k) = seed
+                && flood.owner[k].is_none()
+            {
+                queue.push_back(k);
+            }
+            while let Some(k) = queue.pop_front() {
+                if flood.owner[k].is_some() {
+                    continue;
+                }
+                flood.take(k);
+                for n in flood.neighbours(k) {
+                    if flood.owner[n].is_none() && inside[n] && distance[n] == level {
+                        queue.push_back(n);
+                    }
+                }
+            }
+        }
+        start = end;
+    }
+    let Flood {
+        mut parent, owner, ..
+    } = flood;
+    owner
+        .into_iter()
+        .map(|o| o.map(|o| root(&mut parent, o)))
+        .collect()
+}
+
+/// The state of [`flood`]: a union-find over pixels whose roots carry
+/// their region's peak, area, and area at or above the cores' level.
+struct Flood<'a> {
+    w: usize,
+    h: usize,
+    distance: &'a [u32],
+    config: &'a PartsConfig,
+    core_level: u32,
+    parent: Vec<usize>,
+    peak: Vec<u32>,
+    area: Vec<u64>,
+    core_area: Vec<u64>,
+    owner: Vec<Option<usize>>,
+}
+
+impl Flood<'_> {
+    fn neighbours(&self, k: usize) -> impl Iterator<Item = usize> + use<> {
+        let (w, h) = (self.w as isize, self.h as isize);
+        let (i, j) = ((k % self.w) as isize, (k / self.w) as isize);
+        [
+            (-1, 0),
+            (1, 0),
+            (0, -1),
+            (0, 1),
+            (-1, -1),
+            (1, -1),
+            (-1, 1),
+            (1, 1),
+        ]
+        .into_iter()
+        .map(move |(di, dj)| (i + di, j + dj))
+        .filter(move |&(x, y)| x >= 0 && y >= 0 && x < w && y < h)
+        .map(move |(x, y)| (y * w + x) as usize)
+    }
+
+    /// Floods pixel `k`: it joins the region of its highest flooded
+    /// neighbour (or starts one), and the other regions it touches merge
+    /// into that one unless they stay apart here.
+    fn take(&mut self, k: usize) {
+        let level = self.distance[k];
+        // The regions it touches, the one it comes down from (its highest
+        // neighbour's) first: a pixel on a watershed line next to a region
+        // that reached it along the line stays with its own slope.
+        let mut met: Vec<(u32, usize)> = Vec::with_capacity(8);
+        for n in self.neighbours(k) {
+            if let Some(o) = self.owner[n] {
+                met.push((self.distance[n], root(&mut self.parent, o)));
+            }
+        }
+        met.sort_by_key(|&(d, r)| (std::cmp::Reverse(d), r));
+        let mut regions: Vec<usize> = Vec::with_capacity(met.len());
+        for (_, r) in met {
+            if !regions.contains(&r) {
+                regions.push(r);
+            }
+        }
+        let met = regions;
+        let into = match met.first() {
+            None => {
+                self.peak[k] = level;
+                k
+            }
+            Some(&first) => {
+                for &other in &met[1..] {
+                    let (a, b) = (root(&mut self.parent, first), root(&mut self.parent, other));
+                    if a != b && !self.apart(a, b, level) {
+                        self.parent[b] = a;
+                        self.peak[a] = self.peak[a].max(self.peak[b]);
+                        self.area[a] += self.area[b];
+                        self.core_area[a] += self.core_area[b];
+                    }
+                }
+                root(&mut self.parent, first)
+            }
+        };
+        self.area[into] += 1;
+        if level >= self.core_level {
+            self.core_area[into] += 1;
+        }
+        self.owner[k] = Some(into);
+    }
+
+    /// Regions `a` and `b`, meeting at a saddle of distance `level`, are
+    /// two parts.
+    fn apart(&self, a: usize, b: usize, level: u32) -> bool {
+        let c = self.config;
+        let is_core = |r: usize| self.core_area[r] >= c.min_core_area;
+        if level >= self.core_level {
+            false
+        } else if is_core(a) && is_core(b) {
+            true
+        } else {
+            let lower = f64::from(self.peak[a].min(self.peak[b]));
+            f64::from(level) < c.neck_fraction * lower
+                && self.area[a] >= c.min_piece_area
+                && self.area[b] >= c.min_piece_area
+        }
+    }
+}
+
+/// The root of `k` in the union-find `parent`, halving the path.
+fn root(parent: &mut [usize], mut k: usize) -> usize {
+    while parent[k] != k {
+        parent[k] = parent[parent[k]];
+        k = parent[k];
+    }
+    k
 }
 
 /// The 3-4 chamfer distance to the nearest background pixel (off the box
@@ -303,78 +496,6 @@ fn chamfer(inside: &[bool], w: usize, h: usize) -> Vec<u32> {
         }
     }
     d
-}
-
-/// Grows the labelled seeds of `region` over `inside`, level by level of
-/// falling `distance`: at each level, pixels next to a labelled one take
-/// its label, breadth first, until the level is used up.
-fn grow(region: &mut [u32], inside: &[bool], distance: &[u32], w: usize, h: usize) {
-    let mut order: Vec<usize> = (0..region.len())
-        .filter(|&k| inside[k] && region[k] == 0)
-        .collect();
-    order.sort_by(|&a, &b| distance[b].cmp(&distance[a]).then(a.cmp(&b)));
-    let neighbours = |k: usize| {
-        let (i, j) = ((k % w) as isize, (k / w) as isize);
-        [
-            (-1, 0),
-            (1, 0),
-            (0, -1),
-            (0, 1),
-            (-1, -1),
-            (1, -1),
-            (-1, 1),
-            (1, 1),
-        ]
-        .into_iter()
-        .map(move |(di, dj)| (i + di, j + dj))
-        .filter(move |&(x, y)| x >= 0 && y >= 0 && x < w as isize && y < h as isize)
-        .map(move |(x, y)| y as usize * w + x as usize)
-    };
-    let mut start = 0;
-    while start < order.len() {
-        let level = distance[order[start]];
-        let end = order[start..]
-            .iter()
-            .position(|&k| distance[k] != level)
-            .map_or(order.len(), |n| start + n);
-        // Breadth first within the level, from the pixels that already
-        // touch a region.
-        let mut queue: std::collections::VecDeque<usize> = order[start..end]
-            .iter()
-            .copied()
-            .filter(|&k| neighbours(k).any(|n| region[n] != 0))
-            .collect();
-        while let Some(k) = queue.pop_front() {
-            if region[k] != 0 {
-                continue;
-            }
-            let Some(label) = neighbours(k).map(|n| region[n]).find(|&l| l != 0) else {
-                continue;
-            };
-            region[k] = label;
-            for n in neighbours(k) {
-                if inside[n] && region[n] == 0 && distance[n] == level {
-                    queue.push_back(n);
-                }
-            }
-        }
-        start = end;
-    }
-    // Pixels no region reached at their level (cut off by smaller
-    // levels) take any labelled neighbour's, in a final sweep.
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for k in 0..region.len() {
-            if inside[k]
-                && region[k] == 0
-                && let Some(l) = neighbours(k).map(|n| region[n]).find(|&l| l != 0)
-            {
-                region[k] = l;
-                changed = true;
-            }
-        }
-    }
 }
 
 /// Area over convex-hull area, the hull taken over the pixels' corners.

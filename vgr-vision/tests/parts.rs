@@ -152,6 +152,40 @@ fn crossed_bars_that_cannot_be_separated_are_marked_merged() {
 }
 
 #[test]
+fn a_small_part_touching_a_large_one_is_split_off() {
+    // A 16 px bar (a plug) standing against a disc of radius 70 (a cup),
+    // touching its rim: the bar's largest distance to the background, 8 px,
+    // is far below half the disc's, so it has no core; the narrow neck
+    // where it touches is what splits it.
+    let (cx, cy, r) = (120.0, 120.0, 70.0);
+    let big = disc(cx, cy, r);
+    let bar = |x: f64, y: f64| (190.5..206.5).contains(&x) && (80.0..160.0).contains(&y);
+    let image = frame(300, 240, |x, y| big(x, y) || bar(x, y));
+    let parts = find_parts(&image, &PartsConfig::default()).expect("valid");
+    assert_eq!(parts.len(), 2, "{parts:?}");
+    let disc_part = nearest(&parts, (cx, cy));
+    let truth = disc_area(cx, cy, r, 300, 240);
+    let error = (disc_part.blob.area as f64 - truth as f64).abs() / truth as f64;
+    assert!(error < 0.01, "disc area {} vs {truth}", disc_part.blob.area);
+    let bar_part = nearest(&parts, (198.0, 120.0));
+    // The bar's drawn pixels: x 191..=206, y 80..=159.
+    let bar_truth = 16 * 80;
+    let error = (bar_part.blob.area as f64 - f64::from(bar_truth)).abs() / f64::from(bar_truth);
+    assert!(
+        error < 0.03,
+        "bar area {} vs {bar_truth}",
+        bar_part.blob.area
+    );
+    assert!(parts.iter().all(|p| p.split_from == Some(2) && !p.merged));
+    // Joined along a collar as wide as the bar itself, it is one part with
+    // a handle: no neck.
+    let collar = |x: f64, y: f64| (180.0..195.0).contains(&x) && (105.0..135.0).contains(&y);
+    let image = frame(300, 240, |x, y| big(x, y) || bar(x, y) || collar(x, y));
+    let parts = find_parts(&image, &PartsConfig::default()).expect("valid");
+    assert_eq!(parts.len(), 1, "{parts:?}");
+}
+
+#[test]
 fn bad_parameters_and_empty_frames_are_typed_errors() {
     let image = frame(20, 20, |_, _| false);
     assert!(
@@ -162,11 +196,11 @@ fn bad_parameters_and_empty_frames_are_typed_errors() {
     assert!(find_parts(&GrayImage::new(0, 5), &PartsConfig::default()).is_err());
     for config in [
         PartsConfig {
-            core_fraction: 0.0,
+            neck_fraction: 0.0,
             ..PartsConfig::default()
         },
         PartsConfig {
-            core_fraction: f64::NAN,
+            neck_fraction: f64::NAN,
             ..PartsConfig::default()
         },
         PartsConfig {

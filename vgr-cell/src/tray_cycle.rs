@@ -132,9 +132,9 @@ where
     /// in its line of sight before or behind this one merges with it in its
     /// view. Leaves `part_top_mm` unset (the side camera's value is used)
     /// when the part is not found in both frames or the answer is not a
-    /// height between the table and the camera; a neighbour without an
-    /// answer is left out of `neighbour_tops` (the planner takes it for the
-    /// tallest part).
+    /// height between the table and `tray.tallest_part_mm` (plus the
+    /// clearance); a neighbour without an answer is left out of
+    /// `neighbour_tops` (the planner takes it for the tallest part).
     pub(crate) fn measure_top_by_motion(&mut self) -> Result<(), CycleOutcome> {
         let Some(tracker) = self.tray.as_ref().and_then(|t| t.tracker.clone()) else {
             return Ok(());
@@ -191,7 +191,12 @@ where
             },
             _ => (None, (0.0, 0.0)),
         };
-        let tops = tops_by_motion(&seen_low, &seen_high, centre, slip, z0, z1);
+        // A top above the tallest part a tray may hold is a measurement
+        // gone wrong (a blob that split differently in the two frames).
+        let ceiling = self.config.tray.tallest_part_mm + self.config.tray.clearance_mm;
+        let own = own.filter(|&h| h <= ceiling);
+        let mut tops = tops_by_motion(&seen_low, &seen_high, centre, slip, z0, z1);
+        tops.retain(|&(_, h)| h <= ceiling);
         if let Some(tray) = &mut self.tray {
             tray.part_top_mm = own;
             tray.neighbour_tops = tops;

@@ -1,6 +1,7 @@
 //! Per-frame vision costs on a 640×480 frame with one part and sensor noise
 //! (DESIGN.md targets: `find_target` < 0.3 ms, `boundary_image` < 1 ms), with
-//! imageproc's connected components beside the brushfire labelling.
+//! imageproc's connected components beside the brushfire labelling, and
+//! `find_parts` on a tray frame of three touching parts.
 //!
 //! `cargo bench --bench vision_frame -- --warm-up-time 1 --measurement-time 2`
 
@@ -16,8 +17,8 @@ mod fastest;
 use fastest::fastest_of;
 
 use vgr_vision::{
-    ShellParams, TargetConfig, ThresholdLevel, boundary_image, fill_holes, find_target,
-    label_blobs, threshold,
+    BlobFilter, PartsConfig, ShellParams, TargetConfig, ThresholdLevel, boundary_image, fill_holes,
+    find_parts, find_target, label_blobs, threshold,
 };
 
 /// A bright elliptical part with a notch (about 15 000 px) on a dark table,
@@ -34,6 +35,19 @@ fn frame() -> GrayImage {
         let base = if part { 185.0 } else { 55.0 } + 0.03 * f64::from(x);
         let noise: f64 = (0..4).map(|_| rng.random_range(-6.0..6.0)).sum::<f64>() * 0.5;
         Luma([(base + noise).clamp(0.0, 255.0) as u8])
+    })
+}
+
+/// A tray frame: two cups of 110 px radius touching, and a 40 × 120 px
+/// plug standing against the second's rim, bright on a dark table (about
+/// 80 000 px of parts in one blob that `find_parts` splits into three).
+fn tray_frame() -> GrayImage {
+    GrayImage::from_fn(640, 480, |x, y| {
+        let (x, y) = (f64::from(x), f64::from(y));
+        let cup = |cx: f64, cy: f64| (x - cx).hypot(y - cy) <= 110.0;
+        let plug = (461.0..501.0).contains(&x) && (140.0..260.0).contains(&y);
+        let part = cup(130.0, 200.0) || cup(350.5, 200.0) || plug;
+        Luma([if part { 200 } else { 60 }])
     })
 }
 
@@ -71,6 +85,21 @@ fn bench(c: &mut Criterion) {
         )))
     });
 
+    let tray = tray_frame();
+    let parts_config = PartsConfig {
+        level: ThresholdLevel::Fixed(130),
+        filter: BlobFilter {
+            max_area: 200_000,
+            ..BlobFilter::default()
+        },
+        ..PartsConfig::default()
+    };
+    let found = find_parts(&tray, &parts_config).expect("valid");
+    eprintln!("tray frame: {} parts found", found.len());
+    fastest_of("find_parts (tray: 3 touching parts)", 100, || {
+        drop(black_box(find_parts(&tray, &parts_config)))
+    });
+
     let mut g = c.benchmark_group("vision_frame_640x480");
     g.bench_function("find_target (Otsu)", |bench| {
         bench.iter(|| find_target(black_box(&img), &config))
@@ -90,6 +119,9 @@ fn bench(c: &mut Criterion) {
             let mask = target.mask(black_box(&img)).expect("mask");
             boundary_image(&mask, &params)
         })
+    });
+    g.bench_function("find_parts (tray: 3 touching parts)", |bench| {
+        bench.iter(|| find_parts(black_box(&tray), &parts_config))
     });
     g.bench_function("fill_holes", |bench| {
         bench.iter(|| fill_holes(black_box(&mask)))

@@ -22,7 +22,7 @@ use vgr::cell::positioning::{Positioner, VisionEstimator};
 use vgr::cell::recording::CellRecorder;
 use vgr::cell::{
     Calibration, CalibrationModels, CellConfig, Devices, Grade, PartRecord, SequenceFrames,
-    SortingCell, calibrate, measure_grasp_correction, quick_calibration_plan,
+    SortingCell, TrayFrames, calibrate, measure_grasp_correction, quick_calibration_plan,
 };
 use vgr::drivers::record::{CameraRole, Recorded, Recorder};
 use vgr::hal::{Arm, Camera, Gripper};
@@ -31,7 +31,7 @@ use vgr::servo::Strategy;
 use vgr::sim::{
     LibraryPart, Nudge, PartPose, SimArm, SimCamera, SimCell, SimConfig, SimGripper, TrayConfig,
 };
-use vgr::trays::run_tray;
+use vgr::trays::run_tray_observed;
 
 #[path = "support/table.rs"]
 mod table;
@@ -75,7 +75,8 @@ struct Args {
     /// A TOML cell configuration (see examples/cell.toml).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Where the nine-frame sequence of each part is written.
+    /// Where the nine-frame sequence of each part is written (with `--tray`,
+    /// each tray's sequence, in `trays/` under it).
     #[arg(long, default_value = "out/sorting")]
     out: PathBuf,
     /// Record the run (every device call, the plans, the records) to this
@@ -83,7 +84,8 @@ struct Args {
     #[arg(long)]
     record: Option<PathBuf>,
     /// Clear seeded trays of this many parts instead (issue 15), scored
-    /// against the simulator's world.
+    /// against the simulator's world; each tray's sequence picture is
+    /// written to `OUT/trays/tray_K.png`.
     #[arg(long)]
     tray: Option<usize>,
     /// How many trays, with `--tray`.
@@ -210,8 +212,21 @@ fn run_trays(
             "cycles"
         );
     }
+    let pictures = args.out.join("trays");
+    std::fs::create_dir_all(&pictures)?;
     for k in 0..args.trays {
-        let score = run_tray(sim, &tray, args.seed.wrapping_add(k), config, calibration)?;
+        let mut frames = TrayFrames::new();
+        let seed = args.seed.wrapping_add(k);
+        let score = run_tray_observed(sim, &tray, seed, config, calibration, &mut frames)?;
+        let title = format!(
+            "TRAY {k} (SEED {seed}): {} PARTS, {} SORTED, {} LEFT",
+            score.parts,
+            score.sorted,
+            score.parts - score.sorted
+        );
+        frames
+            .sequence_image(&score.record, &title, 3)
+            .save(pictures.join(format!("tray_{k:02}.png")))?;
         if !args.json {
             println!(
                 "{:<5} {:>5} {:>6} {:>7} {:>9} {:>10} {:>4} {:>11} {:>6}",

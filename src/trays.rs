@@ -4,7 +4,9 @@
 //! right bin, and every grasp in which a finger or the gripper's body met a
 //! part other than the one between the jaws.
 
-use vgr_cell::{Calibration, CellConfig, Devices, SortingCell, TrayRecord};
+use vgr_cell::{
+    Calibration, CellConfig, CycleObserver, Devices, NoObserver, SortingCell, TrayRecord,
+};
 use vgr_hal::{ErrorType, GripOutcome, Gripper};
 use vgr_sim::{
     GraspReason, PartClass, PartLocation, SimArm, SimCamera, SimCell, SimGripper, Tray, TrayConfig,
@@ -114,11 +116,24 @@ pub fn run_tray(
     config: &CellConfig,
     calibration: &Calibration,
 ) -> Result<TrayScore, Box<dyn std::error::Error>> {
+    run_tray_observed(sim, tray, seed, config, calibration, &mut NoObserver)
+}
+
+/// [`run_tray`], handing every frame to `observer` (a [`vgr_cell::TrayFrames`]
+/// keeps what the tray's sequence picture needs).
+pub fn run_tray_observed(
+    sim: &SimCell,
+    tray: &TrayConfig,
+    seed: u64,
+    config: &CellConfig,
+    calibration: &Calibration,
+    observer: &mut dyn CycleObserver,
+) -> Result<TrayScore, Box<dyn std::error::Error>> {
     let layout = lay_out_tray(sim, tray, seed)?;
     let clock = sim.clone();
     let mut cell = SortingCell::new(config.clone(), tray_devices(sim), calibration.clone())?
         .with_clock(move || clock.time().as_secs_f64());
-    let record = cell.clear_table();
+    let record = cell.clear_table_observed(observer);
     let gripper = cell.into_devices().gripper;
     let collisions = gripper.neighbour_collisions;
     let mut score = TrayScore {

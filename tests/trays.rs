@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use vgr::cell::{Calibration, CellConfig, LeftReason, TrayEnd};
 use vgr::scenarios::{calibrate_on_fresh_sim, small_calibration_plan};
 use vgr::sim::{LibraryPart, PartLocation, PartPose, SimCell, SimConfig, TrayConfig};
-use vgr::trays::{run_tray, tray_devices};
+use vgr::trays::{run_tray_observed, tray_devices};
 
 fn calibration() -> Calibration {
     static CALIBRATION: OnceLock<Calibration> = OnceLock::new();
@@ -79,14 +79,28 @@ fn a_row_of_cups_is_cleared_into_the_right_bins() {
 fn every_part_of_a_tray_is_accounted_for_and_no_neighbour_is_hit() {
     let sim = SimCell::new(SimConfig::default(), 22).expect("default sim");
     for seed in 0..2 {
-        let score = run_tray(
+        let mut frames = vgr::cell::TrayFrames::new();
+        let score = run_tray_observed(
             &sim,
             &TrayConfig::default(),
             seed,
             &CellConfig::default(),
             &calibration(),
+            &mut frames,
         )
         .expect("the tray fits");
+        // The sequence picture: the tray, then one panel per planned cycle,
+        // four to a row of 640 × 480 frames shrunk by 4 (160 × 120).
+        assert_eq!(frames.cycles.len(), score.record.cycles.len());
+        let planned = frames.cycles.iter().filter(|(_, p)| p.is_some()).count();
+        assert!(planned >= score.sorted, "seed {seed}");
+        let picture = frames.sequence_image(&score.record, "TRAY", 4);
+        let rows = (1 + planned as u32).div_ceil(4);
+        assert_eq!(picture.width(), 4 * 160 + 5 * 4);
+        assert_eq!(
+            picture.height(),
+            18 + 6 + rows * (120 + 18) + (rows + 1) * 4
+        );
         assert_eq!(score.parts, 8);
         assert_eq!(score.neighbour_collisions, 0, "seed {seed}");
         assert_eq!(score.unaccounted, 0, "seed {seed}");

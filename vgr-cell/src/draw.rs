@@ -210,6 +210,76 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
     out
 }
 
+/// One panel of a tray's sequence: a frame, what it shows, and the grasp
+/// executed on it.
+#[derive(Debug, Clone, Default)]
+pub struct TrayPanel<'a> {
+    /// The caption, e.g. the cycle and its outcome.
+    pub label: String,
+    /// The eye-camera frame (`None`: a blank panel).
+    pub frame: Option<&'a GrayImage>,
+    /// The executed grasp's contacts, px.
+    pub grasp: Option<(Pixel, Pixel)>,
+    /// The jaw opening in pixels, to draw the fingers.
+    pub jaw_opening_px: Option<f64>,
+}
+
+/// Composes a tray's sequence: `panels` left to right in rows of
+/// `columns`, each frame reduced by `shrink` under its caption, the
+/// executed grasps drawn as in [`compose_sequence`]'s chosen grasp.
+pub fn compose_tray(title: &str, panels: &[TrayPanel<'_>], columns: u32, shrink: u32) -> RgbImage {
+    let (shrink, columns) = (shrink.max(1), columns.max(1));
+    let (fw, fh) = panels
+        .iter()
+        .find_map(|p| p.frame)
+        .map_or((640, 480), |f| (f.width(), f.height()));
+    let (pw, ph) = ((fw / shrink).max(1), (fh / shrink).max(1));
+    let rows = (panels.len() as u32).div_ceil(columns).max(1);
+    let title_h = CAPTION + 6;
+    let width = columns * pw + (columns + 1) * GAP;
+    let height = title_h + rows * (ph + CAPTION) + (rows + 1) * GAP;
+    let mut out = RgbImage::from_pixel(width, height, BACKDROP);
+    draw_text(
+        &mut out,
+        i64::from(GAP),
+        6,
+        fit_scale(title, width),
+        WHITE,
+        title,
+    );
+    let caption_scale = panels
+        .iter()
+        .map(|p| fit_scale(&p.label, pw))
+        .min()
+        .unwrap_or(1);
+    let scale = 1.0 / f64::from(shrink);
+    for (k, panel) in panels.iter().enumerate() {
+        let mut rgb = panel
+            .frame
+            .map_or_else(|| blank(pw, ph), |f| to_rgb(&shrink_gray(f, shrink)));
+        if let Some((a, b)) = panel.grasp {
+            draw_jaws(&mut rgb, a, b, scale, panel.jaw_opening_px);
+            draw_segment(&mut rgb, a, b, scale, GREEN, 2);
+            for p in [a, b] {
+                draw_dot(&mut rgb, (p.0 * scale, p.1 * scale), 3, RED);
+            }
+        }
+        let (col, row) = (k as u32 % columns, k as u32 / columns);
+        let x = GAP + col * (pw + GAP);
+        let y = title_h + GAP + row * (ph + CAPTION + GAP);
+        draw_text(
+            &mut out,
+            i64::from(x),
+            i64::from(y) + 4,
+            caption_scale,
+            WHITE,
+            &panel.label,
+        );
+        image::imageops::replace(&mut out, &rgb, i64::from(x), i64::from(y + CAPTION));
+    }
+    out
+}
+
 /// Caption scale: 2 when the text fits `width`, else 1.
 fn fit_scale(text: &str, width: u32) -> u32 {
     if text_width(text, 2) + 4 <= width {
@@ -460,6 +530,32 @@ mod tests {
         assert_eq!((s.width(), s.height()), (2, 1));
         assert_eq!(s.get_pixel(0, 0)[0], 0);
         assert_eq!(s.get_pixel(1, 0)[0], 200);
+    }
+
+    #[test]
+    fn a_tray_composite_has_its_panels_in_rows_and_draws_the_grasps() {
+        let frame = GrayImage::from_pixel(64, 48, image::Luma([100]));
+        let panels: Vec<TrayPanel<'_>> = (0..5)
+            .map(|k| TrayPanel {
+                label: format!("{k}"),
+                frame: (k != 3).then_some(&frame),
+                grasp: (k == 1).then_some(((10.0, 24.0), (54.0, 24.0))),
+                jaw_opening_px: Some(50.0),
+            })
+            .collect();
+        let out = compose_tray("TRAY", &panels, 3, 1);
+        assert_eq!(out.width(), 3 * 64 + 4 * GAP);
+        assert_eq!(out.height(), CAPTION + 6 + 2 * (48 + CAPTION) + 3 * GAP);
+        // Panel 1 (row 0, column 1): its grasp line runs through row 24.
+        let (x1, y0) = (GAP + (64 + GAP), CAPTION + 6 + GAP + CAPTION);
+        assert_eq!(out.get_pixel(x1 + 30, y0 + 24), &GREEN);
+        // Panel 0 has no grasp: the frame's grey.
+        assert_eq!(out.get_pixel(GAP + 30, y0 + 24), &Rgb([100, 100, 100]));
+        // Panel 3 (row 1, column 0) has no frame: blank.
+        let y1 = y0 + 48 + CAPTION + GAP;
+        assert_eq!(out.get_pixel(GAP + 30, y1 + 24), &Rgb([48, 48, 52]));
+        // No panels still composes.
+        assert_eq!(compose_tray("", &[], 4, 4).width(), 4 * 160 + 5 * GAP);
     }
 
     #[test]

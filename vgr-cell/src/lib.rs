@@ -91,7 +91,7 @@ pub use error::{Device, Error};
 pub use geometry::{
     GraspPose, Pixel, grasp_pose, nearest_equivalent, part_top_height, px_per_mm_at_plane,
 };
-pub use observer::{CycleObserver, FrameKind, NoObserver, SequenceFrames};
+pub use observer::{CycleObserver, FrameKind, NoObserver, SequenceFrames, TrayFrames};
 pub use perception::{Look, compactness_of_mask, look};
 pub use record::{
     CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartFate, PartMeasurement,

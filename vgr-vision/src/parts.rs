@@ -245,16 +245,27 @@ fn blob_mask(labels: &[u32], label: u32, w: u32, h: u32) -> GrayImage {
 fn split(mask: &GrayImage, blob: &Blob, config: &PartsConfig) -> Vec<GrayImage> {
     let (w, h) = mask.dimensions();
     let bb = blob.bbox;
-    // Work in the blob's box with a one-pixel background margin.
-    let (x0, y0) = (bb.left.saturating_sub(1), bb.top.saturating_sub(1));
-    let (x1, y1) = ((bb.right + 1).min(w - 1), (bb.bottom + 1).min(h - 1));
-    let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+    // Work in the blob's box with a one-pixel background margin all round
+    // (beyond the image where the blob touches its edge): every inside
+    // pixel then has its eight neighbours in the box.
+    let (x0, y0) = (i64::from(bb.left) - 1, i64::from(bb.top) - 1);
+    let (bw, bh) = (
+        (bb.right - bb.left + 3) as usize,
+        (bb.bottom - bb.top + 3) as usize,
+    );
     let inside: Vec<bool> = (0..bh)
         .flat_map(|j| (0..bw).map(move |i| (i, j)))
-        .map(|(i, j)| mask.get_pixel(x0 + i as u32, y0 + j as u32)[0] != 0)
+        .map(|(i, j)| {
+            let (x, y) = (x0 + i as i64, y0 + j as i64);
+            x >= 0
+                && y >= 0
+                && mask
+                    .get_pixel_checked(x as u32, y as u32)
+                    .is_some_and(|p| p[0] != 0)
+        })
         .collect();
     let distance = chamfer(&inside, bw, bh);
-    let region = flood(&inside, &distance, bw, bh, config);
+    let region = flood(&inside, &distance, bw, config);
     let mut roots: Vec<usize> = region.iter().flatten().copied().collect();
     roots.sort_unstable();
     roots.dedup();
@@ -268,7 +279,9 @@ fn split(mask: &GrayImage, blob: &Blob, config: &PartsConfig) -> Vec<GrayImage> 
             for j in 0..bh {
                 for i in 0..bw {
                     if region[j * bw + i] == Some(root) {
-                        piece.put_pixel(x0 + i as u32, y0 + j as u32, Luma([255]));
+                        // Inside pixels lie in the image (the margin never is).
+                        let (x, y) = ((x0 + i as i64) as u32, (y0 + j as i64) as u32);
+                        piece.put_pixel(x, y, Luma([255]));
                     }
                 }
             }
@@ -280,19 +293,30 @@ fn split(mask: &GrayImage, blob: &Blob, config: &PartsConfig) -> Vec<GrayImage> 
 /// The watershed of `distance` over `inside`, with regions kept apart
 /// only between cores or at narrow necks (see [`find_parts`]' method):
 /// each inside pixel's region, named by its root pixel.
-fn flood(
-    inside: &[bool],
-    distance: &[u32],
-    w: usize,
-    h: usize,
-    config: &PartsConfig,
-) -> Vec<Option<usize>> {
-    let mut order: Vec<usize> = (0..inside.len()).filter(|&k| inside[k]).collect();
-    order.sort_by(|&a, &b| distance[b].cmp(&distance[a]).then(a.cmp(&b)));
+fn flood(inside: &[bool], distance: &[u32], w: usize, config: &PartsConfig) -> Vec<Option<usize>> {
+    // The inside pixels by falling distance, raster order within a level
+    // (a counting sort: distances are small integers).
+    let top = distance.iter().copied().max().unwrap_or(0) as usize;
+    let mut starts = vec![0usize; top + 2];
+    for (k, &d) in distance.iter().enumerate() {
+        if inside[k] {
+            starts[top - d as usize + 1] += 1;
+        }
+    }
+    for i in 1..starts.len() {
+        starts[i] += starts[i - 1];
+    }
+    let mut order = vec![0usize; starts[top + 1]];
+    for (k, &d) in distance.iter().enumerate() {
+        if inside[k] {
+            let slot = &mut starts[top - d as usize];
+            order[*slot] = k;
+            *slot += 1;
+        }
+    }
     let largest = order.first().map_or(0, |&k| distance[k]);
     let mut flood = Flood {
         w,
-        h,
         distance,
         config,
         core_level: ((config.core_fraction * f64::from(largest)).ceil() as u32).max(1),
@@ -313,12 +337,12 @@ fn flood(
             .iter()
             .position(|&k| distance[k] != level)
             .map_or(order.len(), |n| start + n);
-        queue.extend(
-            order[start..end]
+        queue.extend(order[start..end].iter().copied().filter(|&k| {
+            flood
+                .neighbours(k)
                 .iter()
-                .copied()
-                .filter(|&k| flood.neighbours(k).any(|n| flood.owner[n].is_some())),
-        );
+                .any(|&n| flood.owner[n].is_some())
+        }));
         for seed in std::iter::once(None).chain(order[start..end].iter().map(Some)) {
             if let Some(&k) = seed
                 && flood.owner[k].is_none()
@@ -352,7 +376,6 @@ fn flood(
 /// their region's peak, area, and area at or above the cores' level.
 struct Flood<'a> {
     w: usize,
-    h: usize,
     distance: &'a [u32],
     config: &'a PartsConfig,
     core_level: u32,
@@ -364,23 +387,20 @@ struct Flood<'a> {
 }
 
 impl Flood<'_> {
-    fn neighbours(&self, k: usize) -> impl Iterator<Item = usize> + use<> {
-        let (w, h) = (self.w as isize, self.h as isize);
-        let (i, j) = ((k % self.w) as isize, (k / self.w) as isize);
+    /// The eight neighbours of inside pixel `k` (all in the box: it has a
+    /// background margin).
+    fn neighbours(&self, k: usize) -> [usize; 8] {
+        let w = self.w;
         [
-            (-1, 0),
-            (1, 0),
-            (0, -1),
-            (0, 1),
-            (-1, -1),
-            (1, -1),
-            (-1, 1),
-            (1, 1),
+            k - 1,
+            k + 1,
+            k - w,
+            k + w,
+            k - w - 1,
+            k - w + 1,
+            k + w - 1,
+            k + w + 1,
         ]
-        .into_iter()
-        .map(move |(di, dj)| (i + di, j + dj))
-        .filter(move |&(x, y)| x >= 0 && y >= 0 && x < w && y < h)
-        .map(move |(x, y)| (y * w + x) as usize)
     }
 
     /// Floods pixel `k`: it joins the region of its highest flooded
@@ -391,20 +411,25 @@ impl Flood<'_> {
         // The regions it touches, the one it comes down from (its highest
         // neighbour's) first: a pixel on a watershed line next to a region
         // that reached it along the line stays with its own slope.
-        let mut met: Vec<(u32, usize)> = Vec::with_capacity(8);
+        let mut touched = [(0u32, 0usize); 8];
+        let mut count = 0;
         for n in self.neighbours(k) {
             if let Some(o) = self.owner[n] {
-                met.push((self.distance[n], root(&mut self.parent, o)));
+                touched[count] = (self.distance[n], root(&mut self.parent, o));
+                count += 1;
             }
         }
-        met.sort_by_key(|&(d, r)| (std::cmp::Reverse(d), r));
-        let mut regions: Vec<usize> = Vec::with_capacity(met.len());
-        for (_, r) in met {
-            if !regions.contains(&r) {
-                regions.push(r);
+        let touched = &mut touched[..count];
+        touched.sort_unstable_by_key(|&(d, r)| (std::cmp::Reverse(d), r));
+        let mut regions = [0usize; 8];
+        let mut distinct = 0;
+        for &(_, r) in touched.iter() {
+            if !regions[..distinct].contains(&r) {
+                regions[distinct] = r;
+                distinct += 1;
             }
         }
-        let met = regions;
+        let met = &regions[..distinct];
         let into = match met.first() {
             None => {
                 self.peak[k] = level;

@@ -413,11 +413,24 @@ impl Flood<'_> {
         // that reached it along the line stays with its own slope.
         let mut touched = [(0u32, 0usize); 8];
         let mut count = 0;
+        let mut one_region = true;
         for n in self.neighbours(k) {
             if let Some(o) = self.owner[n] {
-                touched[count] = (self.distance[n], root(&mut self.parent, o));
+                let r = root(&mut self.parent, o);
+                one_region &= count == 0 || touched[0].1 == r;
+                touched[count] = (self.distance[n], r);
                 count += 1;
             }
+        }
+        if one_region && count > 0 {
+            // The common case, inside one region: join it.
+            let into = touched[0].1;
+            self.area[into] += 1;
+            if level >= self.core_level {
+                self.core_area[into] += 1;
+            }
+            self.owner[k] = Some(into);
+            return;
         }
         let touched = &mut touched[..count];
         touched.sort_unstable_by_key(|&(d, r)| (std::cmp::Reverse(d), r));

@@ -21,8 +21,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use vgr::cell::positioning::{Positioner, VisionEstimator};
 use vgr::cell::recording::CellRecorder;
 use vgr::cell::{
-    Calibration, CalibrationModels, CellConfig, Devices, Grade, PartRecord, SequenceFrames,
-    SortingCell, TrayFrames, calibrate, measure_grasp_correction, quick_calibration_plan,
+    Calibration, CalibrationModels, CellConfig, Devices, Grade, LeftReason, PartRecord,
+    SequenceFrames, SortingCell, TrayFrames, calibrate, measure_grasp_correction,
+    quick_calibration_plan,
 };
 use vgr::drivers::record::{CameraRole, Recorded, Recorder};
 use vgr::hal::{Arm, Camera, Gripper};
@@ -198,6 +199,7 @@ fn run_trays(
     };
     let (mut total, mut sorted, mut correct, mut first, mut collisions, mut left, mut unaccounted) =
         (0, 0, 0, 0, 0, 0, 0);
+    let mut left_parts = Vec::new();
     if !args.json {
         println!(
             "{:<5} {:>5} {:>6} {:>7} {:>9} {:>10} {:>4} {:>11} {:>6}",
@@ -248,6 +250,20 @@ fn run_trays(
         collisions += score.neighbour_collisions;
         left += score.record.left.len();
         unaccounted += score.unaccounted;
+        for l in &score.record.left {
+            let reason = match &l.reason {
+                LeftReason::Merged => "merged with a touching part".to_string(),
+                LeftReason::GaveUp { attempts, last } => {
+                    format!("gave up after {attempts} ({last})")
+                }
+                LeftReason::OutOfCycles => "the cycles ran out".to_string(),
+                other => format!("{other:?}"),
+            };
+            left_parts.push(format!(
+                "tray {k}: ({:.0}, {:.0}) mm: {reason}",
+                l.at[0], l.at[1]
+            ));
+        }
     }
     let fraction = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
     if args.json {
@@ -265,6 +281,10 @@ fn run_trays(
             })
         );
     } else {
+        println!();
+        for line in &left_parts {
+            println!("left on {line}");
+        }
         println!();
         println!(
             "{} trays, {total} parts: sorted {sorted} ({:.1} %), first-try grasps {first} of the sorted ({:.1} %), \

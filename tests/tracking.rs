@@ -79,3 +79,59 @@ fn without_the_pose_a_tracking_estimate_is_an_error() {
     let frame = image::GrayImage::new(64, 48);
     assert!(tracker.estimate(&frame, &frame).is_err());
 }
+
+/// A view in which the part merges with a touching neighbour (one blob,
+/// much larger than the part) is not taken for the part: the state is the
+/// track's position projected into the view, not the blob's centroid, and
+/// the next view of the part alone is measured again.
+#[test]
+fn a_view_where_the_part_merges_with_a_neighbour_keeps_to_the_track() {
+    use vgr::cell::positioning::StateEstimator;
+    let sim = SimCell::new(SimConfig::default(), 6).expect("default sim");
+    // A real side-camera frame (a cup under the tool) for the gap.
+    sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))
+        .expect("on the table");
+    let pose = WorldPose::new(0.0, 0.0, CUP_HEIGHT + 170.0, 0.0);
+    sim.arm().move_to(pose).expect("reachable");
+    let side = sim.side_camera().capture().expect("a frame").image;
+    // Drawn eye frames: the part, a disc at (300, 240); then the part with a
+    // block pressed along its side (no neck between them: one blob).
+    let draw = |block: bool| {
+        image::GrayImage::from_fn(640, 480, |x, y| {
+            let (x, y) = (f64::from(x), f64::from(y));
+            let disc = (x - 300.0).hypot(y - 240.0) <= 60.0;
+            let slab = block && (330.0..460.0).contains(&x) && (170.0..310.0).contains(&y);
+            image::Luma([if disc || slab { 210 } else { 60 }])
+        })
+    };
+    let (alone, merged) = (draw(false), draw(true));
+    let camera = PinholeCamera::default();
+    let probe = TrackingEstimator::new([0.0, 0.0], camera);
+    let at = probe.locate(&pose, (300.0, 240.0)).expect("in front");
+    let tracker = TrackingEstimator::new(at, camera);
+    let first = tracker.estimate_at(&alone, &side, &pose).expect("the part");
+    assert!(
+        (first.u - 300.0).abs() < 0.5 && (first.v - 240.0).abs() < 0.5,
+        "{first:?}"
+    );
+    let parts = find_parts(&merged, &tracker.parts).expect("valid");
+    assert_eq!(parts.len(), 1, "one blob");
+    let blob = parts[0].blob.centroid;
+    assert!(
+        blob.0 > 330.0,
+        "the merged blob's centroid is off the part: {blob:?}"
+    );
+    let ratio = tracker
+        .area_ratio_of(&parts[0], &pose)
+        .expect("seen alone before");
+    assert!(!tracker.is_alone(ratio), "ratio {ratio}");
+    let held = tracker.estimate_at(&merged, &side, &pose).expect("a state");
+    assert!(
+        (held.u - 300.0).abs() < 0.5 && (held.v - 240.0).abs() < 0.5,
+        "{held:?}"
+    );
+    assert_eq!(held.theta, 0.0);
+    assert!((tracker.position()[0] - at[0]).abs() < 1e-9);
+    let again = tracker.estimate_at(&alone, &side, &pose).expect("the part");
+    assert!((again.u - 300.0).abs() < 0.5, "{again:?}");
+}

@@ -114,7 +114,7 @@ fn every_part_of_a_tray_is_accounted_for_and_no_neighbour_is_hit() {
         for left in &score.record.left {
             assert!(matches!(
                 left.reason,
-                LeftReason::Merged | LeftReason::GaveUp { .. }
+                LeftReason::Merged | LeftReason::GaveUp { .. } | LeftReason::OutOfCycles
             ));
         }
         // Each part still on the table is one the record lists as left:

@@ -108,7 +108,11 @@ where
             self.measure_top_by_motion()?;
         }
         let observe_pose = self.arm_pose()?;
-        let mut planned = self.observe_and_plan(observe_pose, false)?;
+        let (observe_pose, mut planned) = if self.tray.is_some() {
+            self.observe_alone(observe_pose)?
+        } else {
+            (observe_pose, self.observe_and_plan(observe_pose, false)?)
+        };
         let grade = classify(planned.compactness, &self.config.classifier);
         self.record.compactness = Some(planned.compactness);
         self.record.grade = Some(grade);
@@ -269,7 +273,11 @@ where
 
     /// Captures both cameras at `pose`, measures the part and plans a grasp
     /// (for a retry, through every level when so configured).
-    fn observe_and_plan(&mut self, pose: WorldPose, retry: bool) -> Result<Planned, CycleOutcome> {
+    pub(crate) fn observe_and_plan(
+        &mut self,
+        pose: WorldPose,
+        retry: bool,
+    ) -> Result<Planned, CycleOutcome> {
         let eye = self.capture_eye()?;
         let side = self.capture_side()?;
         let mut planner = self.config.planner;
@@ -285,8 +293,14 @@ where
             self.tray.as_ref(),
         )
         .map_err(|e| self.vision_fault(e))?;
-        let Some(planned) = planned else {
-            return Err(CycleOutcome::PartLost { stage: self.stage });
+        let planned = match planned {
+            perception::Observed::Planned(planned) => *planned,
+            perception::Observed::NotSeen => {
+                return Err(CycleOutcome::PartLost { stage: self.stage });
+            }
+            perception::Observed::NotAlone(area_ratio) => {
+                return Err(CycleOutcome::NotAlone { area_ratio });
+            }
         };
         if let (Some(o), Some(p)) = (self.record.measurement.take(), self.record.plan.take()) {
             self.record.earlier_plans.push((o, p));

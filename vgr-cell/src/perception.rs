@@ -96,6 +96,18 @@ fn foreground_except(image: &GrayImage, vision: &VisionConfig, part: &GrayImage)
     })
 }
 
+/// What the frames at the grasp height showed.
+pub(crate) enum Observed {
+    /// The part, measured, with a plan.
+    Planned(Box<Planned>),
+    /// The eye camera does not see it.
+    NotSeen,
+    /// On a tray, the piece where the part lies is not the part alone; the
+    /// value is its area over the part's (see
+    /// [`TrackingEstimator::area_ratio_of`]).
+    NotAlone(f64),
+}
+
 /// Everything measured and planned at the grasp height.
 #[derive(Debug, Clone)]
 pub(crate) struct Planned {
@@ -105,11 +117,10 @@ pub(crate) struct Planned {
     pub(crate) plan: PlanReport,
 }
 
-/// Measures the part at `pose` and plans a grasp on it: `Ok(None)` when the
-/// eye camera does not see it.
+/// Measures the part at `pose` and plans a grasp on it.
 ///
 /// With `tray` (a tray's part), the part is the one its tracker follows
-/// (see [`TrackingEstimator`]), and every neighbour that reaches above the
+/// (see [`TrackingEstimator`]) when that piece is the part alone, and every neighbour that reaches above the
 /// fingertips (or the body's underside) is an obstacle the fingers (or the
 /// body) keep `tray.clearance_mm` away from; see [`Neighbours`]. When no
 /// grasp is clear at the configured depth, the plan is tried again at
@@ -122,19 +133,24 @@ pub(crate) fn observe_and_plan(
     config: &CellConfig,
     planner: &vgr_grasp::PlannerConfig,
     tray: Option<&TrayCycle>,
-) -> Result<Option<Planned>, Error> {
+) -> Result<Observed, Error> {
     let tracker = tray.and_then(|t| t.tracker.as_deref());
     let (part_mask, neighbours) = match tracker {
         None => match find_target(eye, &config.vision.target) {
             Ok(t) => (t.mask(eye)?, None),
-            Err(VisionError::NoTarget { .. }) => return Ok(None),
+            Err(VisionError::NoTarget { .. }) => return Ok(Observed::NotSeen),
             Err(e) => return Err(e.into()),
         },
         Some(tracker) => {
             let parts = find_parts(eye, &parts_config(&config.vision))?;
             let Some(part) = tracker.nearest(&parts, pose)? else {
-                return Ok(None);
+                return Ok(Observed::NotSeen);
             };
+            if let Some(ratio) = tracker.area_ratio_of(part, pose)
+                && !tracker.is_alone(ratio)
+            {
+                return Ok(Observed::NotAlone(ratio));
+            }
             let tops = tray.map_or(&[][..], |t| &t.neighbour_tops[..]);
             let neighbours = Neighbours::new(eye, &config.vision, part, &parts, tops);
             (part.mask.clone(), Some(neighbours))
@@ -176,7 +192,7 @@ pub(crate) fn observe_and_plan(
             }
         }
     };
-    Ok(Some(Planned {
+    Ok(Observed::Planned(Box::new(Planned {
         measurement: PartMeasurement {
             pose: *pose,
             w_px,
@@ -189,7 +205,7 @@ pub(crate) fn observe_and_plan(
         compactness: blob.compactness(),
         gripper,
         plan,
-    }))
+    })))
 }
 
 /// Farthest a part of the plan's frame may lie from a part of the frame its

@@ -162,6 +162,14 @@ pub enum CycleOutcome {
         /// Where it was lost.
         stage: Stage,
     },
+    /// On a tray, the part at the grasp height was not seen alone: the
+    /// piece where it lies has an area unlike the part's (it is merged with
+    /// a touching neighbour in this view), so it was neither graded nor
+    /// grasped.
+    NotAlone {
+        /// The piece's area over the part's, both scaled to one depth.
+        area_ratio: f64,
+    },
     /// Positioning ended without reaching the grasp pose. The cause is
     /// [`Error::NotConverged`] (not converged, diverging, or a command the
     /// servo refused as unsafe, with the run's outcome), [`Error::Servo`] or
@@ -244,6 +252,7 @@ impl CycleOutcome {
             CycleOutcome::Sorted { grade } => format!("sorted:{grade}"),
             CycleOutcome::NoPart { .. } => "no-part".into(),
             CycleOutcome::PartLost { stage } => format!("part-lost:{stage}"),
+            CycleOutcome::NotAlone { .. } => "not-alone".into(),
             CycleOutcome::PositioningFailed { .. } => "positioning-failed".into(),
             CycleOutcome::NoGrasp { .. } => "no-grasp".into(),
             CycleOutcome::GraspFailed { .. } => "grasp-failed".into(),
@@ -268,6 +277,10 @@ impl std::fmt::Display for CycleOutcome {
                 )
             }
             CycleOutcome::PartLost { stage } => write!(f, "part lost from view during {stage}"),
+            CycleOutcome::NotAlone { area_ratio } => write!(
+                f,
+                "the part is not seen alone at the grasp height (the piece there has {area_ratio:.2} times its area)"
+            ),
             CycleOutcome::PositioningFailed { cause } => write!(f, "positioning failed: {cause}"),
             CycleOutcome::NoGrasp { cause } => write!(f, "no acceptable grasp: {cause}"),
             CycleOutcome::GraspFailed { attempts } => {

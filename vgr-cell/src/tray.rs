@@ -18,6 +18,9 @@ pub enum LeftReason {
     /// Touching parts the vision could not separate: grasping the blob
     /// could take two parts at once, so the cell does not try.
     Merged,
+    /// The cycles ran out (`tray.max_cycles`) before the cell came back to
+    /// it: the last survey saw it, and nothing since has failed on it.
+    OutOfCycles,
     /// The cell tried it this many times without sorting it; the last
     /// outcome's label.
     GaveUp {
@@ -93,9 +96,10 @@ where
     /// the survey finds nothing left it may choose, at most
     /// `tray.max_cycles` cycles. A part it failed on more than
     /// `tray.retries_per_part` times is set aside until another part has
-    /// been sorted (its neighbours may have been in the way); the parts set
-    /// aside at the end are left, and so are blobs of touching parts it
-    /// cannot separate. Never panics; every cycle ends safe, as
+    /// been sorted (its neighbours may have been in the way). The parts it
+    /// failed on since the last sort are left (set aside, or still waiting
+    /// for another try when the cycles ran out), and so are blobs of
+    /// touching parts it cannot separate. Never panics; every cycle ends safe, as
     /// [`SortingCell::sort_one`]'s do.
     #[must_use = "the record says what was sorted and what was left"]
     pub fn clear_table(&mut self) -> TrayRecord {
@@ -110,6 +114,8 @@ where
         let mut exclude: Vec<[f64; 2]> = Vec::new();
         let mut failures: Vec<([f64; 2], u32, String)> = Vec::new();
         let mut merged: Vec<[f64; 2]> = Vec::new();
+        // What the last survey saw, less the part its cycle sorted.
+        let mut on_table: Vec<[f64; 2]> = Vec::new();
         let mut end = TrayEnd::OutOfCycles;
         for _ in 0..policy.max_cycles {
             let tray = TrayCycle {
@@ -118,12 +124,17 @@ where
                 merged: Vec::new(),
                 part_top_mm: None,
                 neighbour_tops: Vec::new(),
+                seen: Vec::new(),
             };
             let (record, tray) = self.run_cycle(observer, Some(tray));
-            let (chosen, seen_merged) = match tray {
-                Some(t) => (t.tracker.map(|t| t.position()), t.merged),
-                None => (None, Vec::new()),
+            let (chosen, seen_merged, seen) = match tray {
+                Some(t) => (t.tracker.map(|t| t.position()), t.merged, t.seen),
+                None => (None, Vec::new(), Vec::new()),
             };
+            on_table = seen;
+            if let (CycleOutcome::Sorted { .. }, Some(at)) = (&record.outcome, chosen) {
+                on_table.retain(|p| !same_part(p, &at));
+            }
             for m in seen_merged {
                 if !merged.iter().any(|k| same_part(k, &m)) {
                     merged.push(m);
@@ -163,18 +174,32 @@ where
                 }
             }
         }
+        // Every part failed on since the last sort: set aside, or (when the
+        // cycles ran out or the cell stopped) still waiting for its turn.
         let mut left: Vec<LeftPart> = failures
             .into_iter()
-            .filter(|(at, _, _)| exclude.iter().any(|e| same_part(e, at)))
             .map(|(at, attempts, last)| LeftPart {
                 at,
                 reason: LeftReason::GaveUp { attempts, last },
             })
             .collect();
+        // A blob seen merged in some survey may have split in a later view
+        // and been sorted: only those the last survey still saw are left.
+        merged.retain(|m| on_table.iter().any(|s| same_part(s, m)));
         left.extend(merged.into_iter().map(|at| LeftPart {
             at,
             reason: LeftReason::Merged,
         }));
+        if end == TrayEnd::OutOfCycles {
+            for at in on_table {
+                if !left.iter().any(|l| same_part(&l.at, &at)) {
+                    left.push(LeftPart {
+                        at,
+                        reason: LeftReason::OutOfCycles,
+                    });
+                }
+            }
+        }
         TrayRecord { cycles, left, end }
     }
 }

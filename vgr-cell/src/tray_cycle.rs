@@ -10,7 +10,7 @@ use vgr_vision::FoundPart;
 
 use crate::cycle::Cycle;
 use crate::geometry::Pixel;
-use crate::perception;
+use crate::perception::{self, Planned};
 use crate::positioning::TrackingEstimator;
 use crate::record::{CycleOutcome, Station};
 use crate::tray::same_part;
@@ -30,11 +30,18 @@ pub(crate) struct TrayCycle {
     /// `(centroid px, top mm)`, the part's own among them. The plan's frame
     /// is taken from the same pose, so its parts lie where these do.
     pub(crate) neighbour_tops: Vec<(Pixel, f64)>,
+    /// Every part (or blob of touching parts) the survey located, in any of
+    /// its views, world mm.
+    pub(crate) seen: Vec<[f64; 2]>,
 }
 
 /// How far the tray cycle lifts the eye camera to measure a part's height
 /// from its change of scale, mm.
 const STEREO_LIFT_MM: f64 = 50.0;
+
+/// How much higher than the grasp height a tray cycle looks again when the
+/// part is not seen alone there, mm, in turn.
+const ALONE_LIFTS_MM: [f64; 2] = [50.0, 100.0];
 
 impl<E, S, A, G> Cycle<'_, E, S, A, G>
 where
@@ -81,6 +88,11 @@ where
             .unwrap_or_default();
         let near_excluded = |at: &[f64; 2]| exclude.iter().any(|e| same_part(e, at));
         if let Some(tray) = &mut self.tray {
+            for at in &located {
+                if !tray.seen.iter().any(|s| same_part(s, at)) {
+                    tray.seen.push(*at);
+                }
+            }
             for (p, at) in parts.iter().zip(&located) {
                 if p.merged && !tray.merged.iter().any(|m| same_part(m, at)) {
                     tray.merged.push(*at);
@@ -116,6 +128,34 @@ where
             .copied()
             .max_by(|&a, &b| score(a).total_cmp(&score(b)));
         Ok(best.map(|i| tracker.starting_at(located[i])))
+    }
+
+    /// Observes the part at `pose` and plans a grasp on it, as
+    /// [`Cycle::observe_and_plan`] does; when the part is not seen alone
+    /// there (a touching neighbour's side, seen in perspective, bridges the
+    /// gap), looks again from `ALONE_LIFTS_MM` higher in turn, since from
+    /// higher up the sides subtend less. Returns the pose of the view that
+    /// was planned on.
+    pub(crate) fn observe_alone(
+        &mut self,
+        pose: WorldPose,
+    ) -> Result<(WorldPose, Planned), CycleOutcome> {
+        let mut outcome = match self.observe_and_plan(pose, false) {
+            Err(e @ CycleOutcome::NotAlone { .. }) => e,
+            other => return other.map(|planned| (pose, planned)),
+        };
+        for lift in ALONE_LIFTS_MM {
+            let high = WorldPose::new(pose.x, pose.y, pose.z + lift, pose.theta);
+            if !self.config.envelope.contains(&high) {
+                break;
+            }
+            self.move_to(high, Station::ObservationPose)?;
+            outcome = match self.observe_and_plan(high, false) {
+                Err(e @ CycleOutcome::NotAlone { .. }) => e,
+                other => return other.map(|planned| (high, planned)),
+            };
+        }
+        Err(outcome)
     }
 
     /// A tray part's top height from the eye camera alone, and its

@@ -112,6 +112,15 @@ impl StateEstimator for VisionEstimator {
 /// every part alike and grows slowly over the run, which the per-frame
 /// update absorbs. A part farther than `gate_mm` from the track is never
 /// taken for it (the target is then lost, not swapped).
+///
+/// Touching parts can split in one view and not in the next (a tall part's
+/// side, seen in perspective, bridges the gap): the piece nearest the track
+/// then jumps to the pair's centroid and back, and the servo chases it. So
+/// the part's area, scaled to a common depth, is kept from the last frame
+/// that agreed with it; a piece whose scaled area differs from it by more
+/// than `area_ratio` is not the part alone. For such a frame the state is
+/// the track's position projected into the view (θ 0, no turn): the servo
+/// keeps closing on where the part was last seen alone.
 #[derive(Debug)]
 pub struct TrackingEstimator {
     /// How the parts are found in the eye-in-hand frame.
@@ -124,14 +133,25 @@ pub struct TrackingEstimator {
     pub plane_z: f64,
     /// The largest distance, mm, between the track and a part taken for it.
     pub gate_mm: f64,
-    track: Mutex<[f64; 2]>,
+    /// The largest ratio, either way, between a piece's area and the part's
+    /// (both scaled to a common depth) for the piece to be the part alone.
+    pub area_ratio: f64,
+    track: Mutex<Track>,
+}
+
+/// Where the tracked part is, and its area as last seen alone.
+#[derive(Debug, Clone, Copy)]
+struct Track {
+    at: [f64; 2],
+    /// Area × depth², px·mm², once seen.
+    scaled_area: Option<f64>,
 }
 
 impl TrackingEstimator {
     /// Tracks the part at `(x, y)` on the table (world mm, e.g. a survey
     /// frame's centroid back-projected with [`TrackingEstimator::locate`]);
     /// parts found as [`VisionEstimator`]'s default target is (up to
-    /// 150 000 px), tops near 50 mm, a 35 mm gate.
+    /// 150 000 px), tops near 50 mm, a 35 mm gate, an area ratio of 1.35.
     pub fn new(at: [f64; 2], camera: PinholeCamera) -> Self {
         let mut parts = PartsConfig::default();
         parts.filter.max_area = 150_000;
@@ -141,20 +161,27 @@ impl TrackingEstimator {
             camera,
             plane_z: 50.0,
             gate_mm: 35.0,
-            track: Mutex::new(at),
+            area_ratio: 1.35,
+            track: Mutex::new(Track {
+                at,
+                scaled_area: None,
+            }),
         }
     }
 
     /// This tracker, following the part at `at` (world mm) from now on.
     #[must_use]
     pub fn starting_at(self, at: [f64; 2]) -> Self {
-        *self.track.lock().unwrap_or_else(|e| e.into_inner()) = at;
+        *self.track.lock().unwrap_or_else(|e| e.into_inner()) = Track {
+            at,
+            scaled_area: None,
+        };
         self
     }
 
     /// Where the tracked part is now, world mm.
     pub fn position(&self) -> [f64; 2] {
-        *self.track.lock().unwrap_or_else(|e| e.into_inner())
+        self.track.lock().unwrap_or_else(|e| e.into_inner()).at
     }
 
     /// Where the pixel `(u, v)` of a frame taken at `pose` lies on the
@@ -179,6 +206,27 @@ impl TrackingEstimator {
         pose: &WorldPose,
     ) -> Result<Option<&'p vgr_vision::FoundPart>, VisionError> {
         Ok(self.nearest_at(parts, pose)?.map(|(part, _)| part))
+    }
+
+    /// The area of `part` (found in a frame taken at `pose`) over the
+    /// tracked part's as last seen alone, both scaled to one depth; `None`
+    /// before the part has been seen. Outside `[1/area_ratio, area_ratio]`
+    /// the piece is not the part alone.
+    pub fn area_ratio_of(&self, part: &vgr_vision::FoundPart, pose: &WorldPose) -> Option<f64> {
+        let track = self.track.lock().unwrap_or_else(|e| e.into_inner());
+        track.scaled_area.map(|a| self.scaled_area(part, pose) / a)
+    }
+
+    /// True when an area ratio (see [`TrackingEstimator::area_ratio_of`])
+    /// is the part alone.
+    pub fn is_alone(&self, ratio: f64) -> bool {
+        ratio <= self.area_ratio && ratio * self.area_ratio >= 1.0
+    }
+
+    /// A piece's area times its depth below the camera squared, px·mm².
+    fn scaled_area(&self, part: &vgr_vision::FoundPart, pose: &WorldPose) -> f64 {
+        let depth = self.camera.position_in_world(pose).z - self.plane_z;
+        part.blob.area as f64 * depth * depth
     }
 
     fn nearest_at<'p>(
@@ -220,8 +268,26 @@ impl StateEstimator for TrackingEstimator {
             .nearest_at(&found, pose)?
             .ok_or(VisionError::NoTarget { blobs: found.len() })?;
         let gap = measure_side_gap(side, &self.side)?;
-        *self.track.lock().unwrap_or_else(|e| e.into_inner()) = at;
-        let (u, v) = part.blob.centroid;
-        Ok(ImageState::new(u, v, gap.w, -part.blob.orientation))
+        let scaled = self.scaled_area(part, pose);
+        let mut track = self.track.lock().unwrap_or_else(|e| e.into_inner());
+        let alone = track.scaled_area.is_none_or(|a| self.is_alone(scaled / a));
+        if alone {
+            *track = Track {
+                at,
+                scaled_area: Some(scaled),
+            };
+            let (u, v) = part.blob.centroid;
+            return Ok(ImageState::new(u, v, gap.w, -part.blob.orientation));
+        }
+        // Not the part alone: where the track says it is, in this view.
+        let point = nalgebra::Point3::new(track.at[0], track.at[1], self.plane_z);
+        let (u, v) =
+            self.camera
+                .project(pose, &point)
+                .map_err(|e| VisionError::InvalidParameter {
+                    name: "pose",
+                    reason: format!("cannot project the track into the view: {e}"),
+                })?;
+        Ok(ImageState::new(u, v, gap.w, 0.0))
     }
 }

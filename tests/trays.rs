@@ -155,6 +155,19 @@ fn clear(
     (record, gripper.neighbour_collisions, gripper.reports)
 }
 
+/// The indices of the plug and the crushed cup that touch in `tray` (tray
+/// 12 has such a pair; its ground truth says so).
+fn plug_against_crushed_cup(tray: &vgr::sim::Tray) -> (usize, usize) {
+    tray.touching_pairs()
+        .into_iter()
+        .find(|&(i, j)| {
+            let mut parts = [tray.parts[i].part, tray.parts[j].part];
+            parts.sort_by_key(|p| p.name());
+            parts == [LibraryPart::CrushedCup, LibraryPart::Plug]
+        })
+        .expect("tray 12 has a plug touching a crushed cup")
+}
+
 /// Touching pairs — a plug against a crushed cup (a small part against a
 /// large one), two good cups side by side — are never grasped across both
 /// parts: the simulator reports no close on two parts and no finger on a
@@ -211,15 +224,7 @@ fn a_touching_pair_is_separated_and_never_grasped_across_both_parts() {
     // Tray 12's plug and crushed cup touch (its ground truth says so); the
     // rest of the tray is taken away.
     let tray = vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 12).expect("fits");
-    let (i, j) = tray
-        .touching_pairs()
-        .into_iter()
-        .find(|&(i, j)| {
-            let mut parts = [tray.parts[i].part, tray.parts[j].part];
-            parts.sort_by_key(|p| p.name());
-            parts == [LibraryPart::CrushedCup, LibraryPart::Plug]
-        })
-        .expect("tray 12 has a plug touching a crushed cup");
+    let (i, j) = plug_against_crushed_cup(&tray);
     for (k, part) in tray.parts.iter().enumerate() {
         if k != i && k != j {
             sim.remove_part(part.id).expect("placed");
@@ -296,15 +301,7 @@ fn touching_parts_in_a_frame_are_separated_into_their_own_areas() {
         ..vgr::vision::PartsConfig::default()
     };
     let tray = vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 12).expect("fits");
-    let (i, j) = tray
-        .touching_pairs()
-        .into_iter()
-        .find(|&(i, j)| {
-            let mut parts = [tray.parts[i].part, tray.parts[j].part];
-            parts.sort_by_key(|p| p.name());
-            parts == [LibraryPart::CrushedCup, LibraryPart::Plug]
-        })
-        .expect("tray 12 has a plug touching a crushed cup");
+    let (i, j) = plug_against_crushed_cup(&tray);
     let cases = [
         [
             (tray.parts[i].part, tray.parts[i].pose),
@@ -353,4 +350,29 @@ fn touching_parts_in_a_frame_are_separated_into_their_own_areas() {
             assert!(error < 0.03, "{case:?}: piece {a} px vs {t} px alone");
         }
     }
+}
+
+/// A part at the edge of the arm's reach: its best grasps would turn the
+/// tool to a pose outside the envelope, so the cell takes the best one it
+/// can reach instead of giving up (tray 2's badly crushed cup, alone).
+#[test]
+fn a_part_at_the_edge_of_reach_is_grasped_by_a_grasp_the_arm_can_reach() {
+    let sim = SimCell::new(SimConfig::default(), 26).expect("default sim");
+    let id = sim
+        .place_part(
+            LibraryPart::BadlyCrushedCup.part(),
+            PartPose::new(188.0, -31.0, 2.17),
+        )
+        .expect("fits");
+    let config = CellConfig::default();
+    let (record, collisions, _) = clear(&sim, config.clone());
+    assert_eq!(collisions, 0);
+    let first = &record.cycles[0];
+    assert!(first.outcome.is_sorted(), "{}", first.outcome);
+    assert_eq!(
+        sim.part(id).expect("placed").location,
+        PartLocation::Bin("reject".into())
+    );
+    let attempt = first.attempts.last().expect("a grasp");
+    assert!(config.envelope.contains(&attempt.pose.pose));
 }

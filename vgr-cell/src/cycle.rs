@@ -324,6 +324,7 @@ where
         let obs = &planned.measurement;
         let grasp_z = (obs.part_top_mm - obs.grasp_depth_mm).max(c.motion.min_tool_z_mm);
         let closure = c.grasping.require_force_closure;
+        let mut unreachable = None;
         for grasp in planned
             .plan
             .ranked
@@ -354,11 +355,33 @@ where
                     nearest_equivalent(t.axis_angle - pose.axis_angle, 0.0, std::f64::consts::PI);
                 d < SAME_GRASP_MM && da.abs() < SAME_GRASP_RAD
             });
-            if !same {
-                return Ok(Some((*grasp, pose)));
+            if same {
+                continue;
+            }
+            // A grasp the arm cannot reach (near the envelope's edge, or at
+            // a heading past its limits) gives way to the next one; when
+            // none is left on the first attempt, the first such pose is the
+            // cycle's outcome (on a retry: no other grasp).
+            let approach = WorldPose::new(pose.pose.x, pose.pose.y, obs.pose.z, pose.pose.theta);
+            let out_of_reach = [
+                (Station::GraspApproach, approach),
+                (Station::GraspPose, pose.pose),
+            ]
+            .into_iter()
+            .find(|(_, p)| !(p.is_finite() && c.envelope.contains(p)));
+            match out_of_reach {
+                Some(first) => {
+                    unreachable.get_or_insert(first);
+                }
+                None => return Ok(Some((*grasp, pose))),
             }
         }
-        Ok(None)
+        match unreachable {
+            Some((station, pose)) if tried.is_empty() => {
+                Err(CycleOutcome::Unreachable { station, pose })
+            }
+            _ => Ok(None),
+        }
     }
 
     /// Lift, carry to the bin, release, lift.

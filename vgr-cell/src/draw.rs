@@ -168,11 +168,7 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
 
     let mut chosen = grasp_base.unwrap_or_else(|| blank(pw, ph));
     if let Some((a, b)) = input.chosen {
-        draw_jaws(&mut chosen, a, b, scale, input.jaw_opening_px);
-        draw_segment(&mut chosen, a, b, scale, GREEN, 2);
-        for p in [a, b] {
-            draw_dot(&mut chosen, (p.0 * scale, p.1 * scale), 3, RED);
-        }
+        draw_grasp(&mut chosen, a, b, scale, input.jaw_opening_px);
         panels.push(("8 CHOSEN GRASP".into(), chosen));
     } else {
         panels.push(("8 NO GRASP".into(), chosen));
@@ -187,27 +183,45 @@ pub fn compose_sequence(input: &SequenceInput<'_>, shrink: u32) -> RgbImage {
         placement_panel(pw, ph, input.grade, &input.outcome),
     ));
 
-    // One caption size for all panels: the larger one if every caption fits.
+    place_panels(&mut out, &panels, 3, title_h);
+    out
+}
+
+/// Places `panels` under their captions in rows of `columns`, below a
+/// title strip `title_h` px high; one caption size for all of them, the
+/// larger one if every caption fits its panel.
+fn place_panels(out: &mut RgbImage, panels: &[(String, RgbImage)], columns: u32, title_h: u32) {
+    let columns = columns.max(1);
     let caption_scale = panels
         .iter()
-        .map(|(label, _)| fit_scale(label, pw))
+        .map(|(label, panel)| fit_scale(label, panel.width()))
         .min()
         .unwrap_or(1);
     for (k, (label, panel)) in panels.iter().enumerate() {
-        let (col, row) = ((k % 3) as u32, (k / 3) as u32);
+        let (col, row) = (k as u32 % columns, k as u32 / columns);
+        let (pw, ph) = panel.dimensions();
         let x = GAP + col * (pw + GAP);
         let y = title_h + GAP + row * (ph + CAPTION + GAP);
         draw_text(
-            &mut out,
+            out,
             i64::from(x),
             i64::from(y) + 4,
             caption_scale,
             WHITE,
             label,
         );
-        image::imageops::replace(&mut out, panel, i64::from(x), i64::from(y + CAPTION));
+        image::imageops::replace(out, panel, i64::from(x), i64::from(y + CAPTION));
     }
-    out
+}
+
+/// Draws a grasp on a panel reduced by `1/scale`: the fingers at the jaw
+/// opening, the grasp line, and the two contacts.
+fn draw_grasp(image: &mut RgbImage, a: Pixel, b: Pixel, scale: f64, opening: Option<f64>) {
+    draw_jaws(image, a, b, scale, opening);
+    draw_segment(image, a, b, scale, GREEN, 2);
+    for p in [a, b] {
+        draw_dot(image, (p.0 * scale, p.1 * scale), 3, RED);
+    }
 }
 
 /// One panel of a tray's sequence: a frame, what it shows, and the grasp
@@ -247,36 +261,20 @@ pub fn compose_tray(title: &str, panels: &[TrayPanel<'_>], columns: u32, shrink:
         WHITE,
         title,
     );
-    let caption_scale = panels
-        .iter()
-        .map(|p| fit_scale(&p.label, pw))
-        .min()
-        .unwrap_or(1);
     let scale = 1.0 / f64::from(shrink);
-    for (k, panel) in panels.iter().enumerate() {
-        let mut rgb = panel
-            .frame
-            .map_or_else(|| blank(pw, ph), |f| to_rgb(&shrink_gray(f, shrink)));
-        if let Some((a, b)) = panel.grasp {
-            draw_jaws(&mut rgb, a, b, scale, panel.jaw_opening_px);
-            draw_segment(&mut rgb, a, b, scale, GREEN, 2);
-            for p in [a, b] {
-                draw_dot(&mut rgb, (p.0 * scale, p.1 * scale), 3, RED);
+    let drawn: Vec<(String, RgbImage)> = panels
+        .iter()
+        .map(|panel| {
+            let mut rgb = panel
+                .frame
+                .map_or_else(|| blank(pw, ph), |f| to_rgb(&shrink_gray(f, shrink)));
+            if let Some((a, b)) = panel.grasp {
+                draw_grasp(&mut rgb, a, b, scale, panel.jaw_opening_px);
             }
-        }
-        let (col, row) = (k as u32 % columns, k as u32 / columns);
-        let x = GAP + col * (pw + GAP);
-        let y = title_h + GAP + row * (ph + CAPTION + GAP);
-        draw_text(
-            &mut out,
-            i64::from(x),
-            i64::from(y) + 4,
-            caption_scale,
-            WHITE,
-            &panel.label,
-        );
-        image::imageops::replace(&mut out, &rgb, i64::from(x), i64::from(y + CAPTION));
-    }
+            (panel.label.clone(), rgb)
+        })
+        .collect();
+    place_panels(&mut out, &drawn, columns, title_h);
     out
 }
 

@@ -194,6 +194,21 @@ proptest! {
     }
 }
 
+/// True when a pixel of `mask` lies under the body of grasp `g`: the
+/// rectangle of `half` extents (along the grasp axis, across it), px,
+/// centred on the grasp.
+fn body_covers(g: &Grasp, mask: &GrayImage, half: [f64; 2]) -> bool {
+    let (dx, dy) = (g.p2.0 - g.p1.0, g.p2.1 - g.p1.1);
+    let len = dx.hypot(dy);
+    let (ax, ay) = (dx / len, dy / len);
+    mask.enumerate_pixels()
+        .filter(|(_, _, p)| p[0] != 0)
+        .any(|(x, y, _)| {
+            let (rx, ry) = (f64::from(x) - g.center.0, f64::from(y) - g.center.1);
+            (rx * ax + ry * ay).abs() <= half[0] && (-rx * ay + ry * ax).abs() <= half[1]
+        })
+}
+
 /// With the body carried, a neighbour under the body's footprint but clear
 /// of the fingers' path blocks the grasp too (for neighbours taller than the
 /// body's underside); without it, it does not.
@@ -211,17 +226,7 @@ fn a_neighbour_under_the_body_blocks_only_when_the_body_is_checked() {
     let report = plan_grasp_among(&image, c, &gripper(), &config, &with_body).expect("valid");
     for g in every_grasp(&report) {
         // Any grasp left keeps the body (30 × 20 px half extents) off the posts.
-        let (dx, dy) = (g.p2.0 - g.p1.0, g.p2.1 - g.p1.1);
-        let len = dx.hypot(dy);
-        let (ax, ay) = (dx / len, dy / len);
-        let hits = neighbours
-            .enumerate_pixels()
-            .filter(|(_, _, p)| p[0] != 0)
-            .any(|(x, y, _)| {
-                let (rx, ry) = (f64::from(x) - g.center.0, f64::from(y) - g.center.1);
-                (rx * ax + ry * ay).abs() <= 30.0 && (-rx * ay + ry * ax).abs() <= 20.0
-            });
-        assert!(!hits, "{g:?}");
+        assert!(!body_covers(&g, &neighbours, [30.0, 20.0]), "{g:?}");
     }
     assert!(report.rejections().neighbour > 0);
     assert_eq!(with_body.body(), Some([30.0, 20.0]));
@@ -251,17 +256,7 @@ fn the_body_checks_its_own_obstacles_and_the_fingers_theirs() {
     let report = plan_grasp_among(&image, c, &gripper(), &config, &body_only).expect("valid");
     assert!(report.rejections().neighbour > 0);
     for g in every_grasp(&report) {
-        let (dx, dy) = (g.p2.0 - g.p1.0, g.p2.1 - g.p1.1);
-        let len = dx.hypot(dy);
-        let (ax, ay) = (dx / len, dy / len);
-        let hits = posts
-            .enumerate_pixels()
-            .filter(|(_, _, p)| p[0] != 0)
-            .any(|(x, y, _)| {
-                let (rx, ry) = (f64::from(x) - g.center.0, f64::from(y) - g.center.1);
-                (rx * ax + ry * ay).abs() <= 30.0 && (-rx * ay + ry * ax).abs() <= 20.0
-            });
-        assert!(!hits, "{g:?}");
+        assert!(!body_covers(&g, &posts, [30.0, 20.0]), "{g:?}");
     }
     // Neighbours low enough for the body to pass over (an empty body mask)
     // leave every grasp the plain planner finds, fingers permitting.

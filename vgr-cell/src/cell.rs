@@ -140,8 +140,8 @@ where
     pub(crate) fn run_cycle(
         &mut self,
         observer: &mut dyn CycleObserver,
-        tray: Option<crate::tray_cycle::TrayCycle>,
-    ) -> (PartRecord, Option<crate::tray_cycle::TrayCycle>) {
+        tray: Option<crate::tray_state::TrayCycle>,
+    ) -> (PartRecord, Option<crate::tray_state::TrayCycle>) {
         let start = self.clock.as_mut().map(|c| c());
         let index = self.next_index;
         self.next_index += 1;

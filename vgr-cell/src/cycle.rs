@@ -28,7 +28,7 @@ use crate::record::{
     Stage, Station,
 };
 use crate::search::search_poses;
-use crate::tray_cycle::TrayCycle;
+use crate::tray_state::TrayCycle;
 
 /// Two grasps closer than this (world mm, both contacts' centre) are the same
 /// grasp for the retry.
@@ -284,13 +284,20 @@ where
         if retry && self.config.grasping.retry_all_levels {
             planner.early_stop = false;
         }
+        let tray = self.tray.as_ref().and_then(|t| {
+            Some(perception::TrayView {
+                tracker: t.tracker.as_deref()?,
+                part_top_mm: t.part_top_mm,
+                neighbour_tops: &t.neighbour_tops,
+            })
+        });
         let planned = perception::observe_and_plan(
             &eye.image,
             &side.image,
             &pose,
             self.config,
             &planner,
-            self.tray.as_ref(),
+            tray,
         )
         .map_err(|e| self.vision_fault(e))?;
         let planned = match planned {

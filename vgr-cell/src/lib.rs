@@ -72,6 +72,7 @@ pub mod recording;
 mod search;
 mod tray;
 mod tray_cycle;
+mod tray_state;
 
 pub use calibration::{
     Calibration, CalibrationModels, CalibrationPlan, CalibrationReport, GridSpec, ReferenceSearch,
@@ -91,14 +92,14 @@ pub use error::{Device, Error};
 pub use geometry::{
     GraspPose, Pixel, grasp_pose, nearest_equivalent, part_top_height, px_per_mm_at_plane,
 };
-pub use observer::{CycleObserver, FrameKind, NoObserver, SequenceFrames, TrayFrames};
+pub use observer::{CycleObserver, FrameKind, NoObserver, SequenceFrames};
 pub use perception::{Look, compactness_of_mask, look};
 pub use record::{
     CycleOutcome, Event, GraspAttempt, GripResult, NoGraspCause, PartFate, PartMeasurement,
     PartRecord, SafeState, Stage, Station,
 };
 pub use search::search_poses;
-pub use tray::{LeftPart, LeftReason, TrayEnd, TrayRecord};
+pub use tray::{LeftPart, LeftReason, TrayEnd, TrayFrames, TrayRecord};
 pub use vgr_servo::Envelope;
 
 // The README's examples run as doctests, so the README stays true.

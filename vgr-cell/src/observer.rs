@@ -11,10 +11,9 @@
 use image::GrayImage;
 use vgr_kinematics::WorldPose;
 
-use crate::draw::{SequenceInput, TrayPanel, compose_sequence, compose_tray};
+use crate::draw::{SequenceInput, compose_sequence};
 use crate::geometry::Pixel;
 use crate::record::{CycleOutcome, PartRecord};
-use crate::tray::TrayRecord;
 
 /// Which frame of the cycle an observer is handed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -165,67 +164,6 @@ impl CycleObserver for SequenceFrames {
             FrameKind::GraspPlanned => self.grasp = Some(image.clone()),
             FrameKind::SideAtGrasp => self.side = Some(image.clone()),
             FrameKind::Snapshot { label } => self.grasping.push((label.to_string(), image.clone())),
-        }
-    }
-}
-
-/// The frames a tray's sequence picture shows: of each cycle, the frame in
-/// which the survey chose its part and the frame its grasp was planned on.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct TrayFrames {
-    /// Per cycle, in order: `(survey frame, planning frame)`.
-    pub cycles: Vec<(Option<GrayImage>, Option<GrayImage>)>,
-}
-
-impl TrayFrames {
-    /// An empty store.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// The tray's sequence picture, frames reduced by `shrink`, four to a
-    /// row: the tray as the first survey saw it, then for each cycle that
-    /// planned a grasp the frame it planned on, the executed grasp drawn,
-    /// captioned with the cycle's outcome.
-    pub fn sequence_image(&self, record: &TrayRecord, title: &str, shrink: u32) -> image::RgbImage {
-        let mut panels = vec![TrayPanel {
-            label: "TRAY".into(),
-            frame: self.cycles.first().and_then(|(found, _)| found.as_ref()),
-            ..TrayPanel::default()
-        }];
-        for (k, (cycle, (_, planned))) in record.cycles.iter().zip(&self.cycles).enumerate() {
-            let Some(planned) = planned else { continue };
-            let outcome = match cycle.outcome {
-                CycleOutcome::Sorted { grade } => format!("SORTED {grade}").to_uppercase(),
-                ref other => other.label().to_uppercase(),
-            };
-            panels.push(TrayPanel {
-                label: format!("{} {outcome}", k + 1),
-                frame: Some(planned),
-                grasp: cycle
-                    .attempts
-                    .last()
-                    .map(|a| (a.contacts[0], a.contacts[1])),
-                jaw_opening_px: cycle.gripper_px.map(|g| g.max_opening),
-            });
-        }
-        compose_tray(title, &panels, 4, shrink)
-    }
-}
-
-impl CycleObserver for TrayFrames {
-    fn cycle_started(&mut self, _: usize) {
-        self.cycles.push((None, None));
-    }
-
-    fn frame(&mut self, kind: FrameKind<'_>, image: &GrayImage) {
-        let Some((found, planned)) = self.cycles.last_mut() else {
-            return;
-        };
-        match kind {
-            FrameKind::Found if found.is_none() => *found = Some(image.clone()),
-            FrameKind::GraspPlanned => *planned = Some(image.clone()),
-            _ => {}
         }
     }
 }

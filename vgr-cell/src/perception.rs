@@ -11,7 +11,6 @@ use vgr_vision::{
 };
 
 use crate::positioning::TrackingEstimator;
-use crate::tray_cycle::TrayCycle;
 
 use crate::config::{CellConfig, VisionConfig};
 use crate::error::Error;
@@ -96,6 +95,18 @@ fn foreground_except(image: &GrayImage, vision: &VisionConfig, part: &GrayImage)
     })
 }
 
+/// What a tray cycle knows when it plans: the part's tracker and the
+/// heights the eye camera measured.
+#[derive(Clone, Copy)]
+pub(crate) struct TrayView<'a> {
+    /// Follows the part among its neighbours.
+    pub(crate) tracker: &'a TrackingEstimator,
+    /// The part's top, when the eye camera measured it, mm.
+    pub(crate) part_top_mm: Option<f64>,
+    /// The measured tops in view: `(centroid px, top mm)`.
+    pub(crate) neighbour_tops: &'a [(Pixel, f64)],
+}
+
 /// What the frames at the grasp height showed.
 pub(crate) enum Observed {
     /// The part, measured, with a plan.
@@ -132,9 +143,9 @@ pub(crate) fn observe_and_plan(
     pose: &WorldPose,
     config: &CellConfig,
     planner: &vgr_grasp::PlannerConfig,
-    tray: Option<&TrayCycle>,
+    tray: Option<TrayView<'_>>,
 ) -> Result<Observed, Error> {
-    let tracker = tray.and_then(|t| t.tracker.as_deref());
+    let tracker = tray.map(|t| t.tracker);
     let (part_mask, neighbours) = match tracker {
         None => match find_target(eye, &config.vision.target) {
             Ok(t) => (t.mask(eye)?, None),
@@ -151,7 +162,7 @@ pub(crate) fn observe_and_plan(
             {
                 return Ok(Observed::NotAlone(ratio));
             }
-            let tops = tray.map_or(&[][..], |t| &t.neighbour_tops[..]);
+            let tops = tray.map_or(&[][..], |t| t.neighbour_tops);
             let neighbours = Neighbours::new(eye, &config.vision, part, &parts, tops);
             (part.mask.clone(), Some(neighbours))
         }

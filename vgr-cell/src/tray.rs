@@ -4,12 +4,15 @@
 //! on the table), plan a grasp whose fingers keep clear of the neighbours,
 //! sort it, and look again, until nothing is left that the cell may choose.
 
+use image::GrayImage;
 use vgr_hal::{Arm, Camera, Gripper};
 
 use crate::cell::SortingCell;
-use crate::observer::{CycleObserver, NoObserver};
+use crate::draw::{TrayPanel, compose_tray};
+use crate::observer::{CycleObserver, FrameKind, NoObserver};
 use crate::record::{CycleOutcome, PartRecord};
-use crate::tray_cycle::TrayCycle;
+use crate::tray_cycle::same_part;
+use crate::tray_state::TrayCycle;
 
 /// Why a part was left on the table.
 #[derive(Debug, Clone, PartialEq)]
@@ -80,10 +83,6 @@ impl TrayRecord {
             .count()
     }
 }
-
-/// Two sightings this near are the same part, mm (parts are at least their
-/// own size apart, about 70 mm for the cups).
-const SAME_PART_MM: f64 = 40.0;
 
 impl<E, S, A, G> SortingCell<'_, E, S, A, G>
 where
@@ -204,7 +203,63 @@ where
     }
 }
 
-/// Two table positions (world mm) that are one part seen twice.
-pub(crate) fn same_part(a: &[f64; 2], b: &[f64; 2]) -> bool {
-    (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_PART_MM
+/// The frames a tray's sequence picture shows: of each cycle, the frame in
+/// which the survey chose its part and the frame its grasp was planned on.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TrayFrames {
+    /// Per cycle, in order: `(survey frame, planning frame)`.
+    pub cycles: Vec<(Option<GrayImage>, Option<GrayImage>)>,
+}
+
+impl TrayFrames {
+    /// An empty store.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The tray's sequence picture, frames reduced by `shrink`, four to a
+    /// row: the tray as the first survey saw it, then for each cycle that
+    /// planned a grasp the frame it planned on, the executed grasp drawn,
+    /// captioned with the cycle's outcome.
+    pub fn sequence_image(&self, record: &TrayRecord, title: &str, shrink: u32) -> image::RgbImage {
+        let mut panels = vec![TrayPanel {
+            label: "TRAY".into(),
+            frame: self.cycles.first().and_then(|(found, _)| found.as_ref()),
+            ..TrayPanel::default()
+        }];
+        for (k, (cycle, (_, planned))) in record.cycles.iter().zip(&self.cycles).enumerate() {
+            let Some(planned) = planned else { continue };
+            let outcome = match cycle.outcome {
+                CycleOutcome::Sorted { grade } => format!("SORTED {grade}").to_uppercase(),
+                ref other => other.label().to_uppercase(),
+            };
+            panels.push(TrayPanel {
+                label: format!("{} {outcome}", k + 1),
+                frame: Some(planned),
+                grasp: cycle
+                    .attempts
+                    .last()
+                    .map(|a| (a.contacts[0], a.contacts[1])),
+                jaw_opening_px: cycle.gripper_px.map(|g| g.max_opening),
+            });
+        }
+        compose_tray(title, &panels, 4, shrink)
+    }
+}
+
+impl CycleObserver for TrayFrames {
+    fn cycle_started(&mut self, _: usize) {
+        self.cycles.push((None, None));
+    }
+
+    fn frame(&mut self, kind: FrameKind<'_>, image: &GrayImage) {
+        let Some((found, planned)) = self.cycles.last_mut() else {
+            return;
+        };
+        match kind {
+            FrameKind::Found if found.is_none() => *found = Some(image.clone()),
+            FrameKind::GraspPlanned => *planned = Some(image.clone()),
+            _ => {}
+        }
+    }
 }

@@ -13,27 +13,6 @@ use crate::geometry::Pixel;
 use crate::perception::{self, Planned};
 use crate::positioning::TrackingEstimator;
 use crate::record::{CycleOutcome, Station};
-use crate::tray::same_part;
-
-/// What a tray cycle knows beyond a single part's.
-pub(crate) struct TrayCycle {
-    /// Table positions not to choose (parts the cell gave up on), world mm.
-    pub(crate) exclude: Vec<[f64; 2]>,
-    /// The chosen part's tracker, once the survey has chosen one.
-    pub(crate) tracker: Option<Arc<TrackingEstimator>>,
-    /// Blobs of touching parts the survey could not separate, world mm.
-    pub(crate) merged: Vec<[f64; 2]>,
-    /// The part's top height, measured by the eye camera (see
-    /// [`Cycle::measure_top_by_motion`]), mm.
-    pub(crate) part_top_mm: Option<f64>,
-    /// The tops of the parts in the frame the height was measured in:
-    /// `(centroid px, top mm)`, the part's own among them. The plan's frame
-    /// is taken from the same pose, so its parts lie where these do.
-    pub(crate) neighbour_tops: Vec<(Pixel, f64)>,
-    /// Every part (or blob of touching parts) the survey located, in any of
-    /// its views, world mm.
-    pub(crate) seen: Vec<[f64; 2]>,
-}
 
 /// How far the tray cycle lifts the eye camera to measure a part's height
 /// from its change of scale, mm.
@@ -358,4 +337,13 @@ fn top_from_areas(area_low: u64, area_high: u64, z0: f64, z1: f64) -> Option<f64
     let r = (area_low as f64 / area_high as f64).sqrt();
     let h = (z1 - r * z0) / (1.0 - r);
     (h.is_finite() && h >= 0.0 && h < z0 - 20.0).then_some(h)
+}
+
+/// Two sightings this near are the same part, mm (parts are at least their
+/// own size apart, about 70 mm for the cups).
+const SAME_PART_MM: f64 = 40.0;
+
+/// Two table positions (world mm) that are one part seen twice.
+pub(crate) fn same_part(a: &[f64; 2], b: &[f64; 2]) -> bool {
+    (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_PART_MM
 }

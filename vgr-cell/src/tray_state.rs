@@ -1,0 +1,29 @@
+//! What a tray cycle carries beyond a single part's cycle (see
+//! [`SortingCell::clear_table`](crate::SortingCell::clear_table)): plain
+//! data, filled in by the tray steps of `tray_cycle.rs` and read by the
+//! planning and the tray loop.
+
+use std::sync::Arc;
+
+use crate::geometry::Pixel;
+use crate::positioning::TrackingEstimator;
+
+/// What a tray cycle knows beyond a single part's.
+pub(crate) struct TrayCycle {
+    /// Table positions not to choose (parts the cell gave up on), world mm.
+    pub(crate) exclude: Vec<[f64; 2]>,
+    /// The chosen part's tracker, once the survey has chosen one.
+    pub(crate) tracker: Option<Arc<TrackingEstimator>>,
+    /// Blobs of touching parts the survey could not separate, world mm.
+    pub(crate) merged: Vec<[f64; 2]>,
+    /// The part's top height, measured by the eye camera (see
+    /// `Cycle::measure_top_by_motion`), mm.
+    pub(crate) part_top_mm: Option<f64>,
+    /// The tops of the parts in the frame the height was measured in:
+    /// `(centroid px, top mm)`, the part's own among them. The plan's frame
+    /// is taken from the same pose, so its parts lie where these do.
+    pub(crate) neighbour_tops: Vec<(Pixel, f64)>,
+    /// Every part (or blob of touching parts) the survey located, in any of
+    /// its views, world mm.
+    pub(crate) seen: Vec<[f64; 2]>,
+}

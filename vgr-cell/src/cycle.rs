@@ -104,14 +104,13 @@ where
         self.position()?;
 
         self.stage = Stage::Planning;
-        if self.tray.is_some() {
-            self.measure_top_by_motion()?;
-        }
-        let observe_pose = self.arm_pose()?;
         let (observe_pose, mut planned) = if self.tray.is_some() {
-            self.observe_alone(observe_pose)?
+            self.measure_top_by_motion()?;
+            let pose = self.arm_pose()?;
+            self.observe_alone(pose)?
         } else {
-            (observe_pose, self.observe_and_plan(observe_pose, false)?)
+            let pose = self.arm_pose()?;
+            (pose, self.observe_and_plan(pose, false)?)
         };
         let grade = classify(planned.compactness, &self.config.classifier);
         self.record.compactness = Some(planned.compactness);
@@ -154,8 +153,7 @@ where
                 break;
             };
             tried.push(pose);
-            let approach =
-                WorldPose::new(pose.pose.x, pose.pose.y, observe_pose.z, pose.pose.theta);
+            let approach = pose.approach(observe_pose.z);
             self.move_to(approach, Station::GraspApproach)?;
             self.snapshot(&format!("TURNED #{attempt}"));
             self.move_to(pose.pose, Station::GraspPose)?;
@@ -369,9 +367,8 @@ where
             // a heading past its limits) gives way to the next one; when
             // none is left on the first attempt, the first such pose is the
             // cycle's outcome (on a retry: no other grasp).
-            let approach = WorldPose::new(pose.pose.x, pose.pose.y, obs.pose.z, pose.pose.theta);
             let out_of_reach = [
-                (Station::GraspApproach, approach),
+                (Station::GraspApproach, pose.approach(obs.pose.z)),
                 (Station::GraspPose, pose.pose),
             ]
             .into_iter()

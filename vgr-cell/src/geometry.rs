@@ -89,6 +89,14 @@ pub struct GraspPose {
     pub pose: WorldPose,
 }
 
+impl GraspPose {
+    /// The tool pose straight above the grasp at height `z` (mm), turned
+    /// for it: where the arm goes before it comes down to close.
+    pub fn approach(&self, z: f64) -> WorldPose {
+        WorldPose::new(self.pose.x, self.pose.y, z, self.pose.theta)
+    }
+}
+
 /// Converts an image grasp to an arm pose.
 ///
 /// * `tool` is the pose at which the image was taken, `camera` the eye camera

@@ -11,7 +11,7 @@ use crate::cell::SortingCell;
 use crate::draw::{TrayPanel, compose_tray};
 use crate::observer::{CycleObserver, FrameKind, NoObserver};
 use crate::record::{CycleOutcome, PartRecord};
-use crate::tray_cycle::same_part;
+use crate::tray_cycle::{add_part, same_part};
 use crate::tray_state::TrayCycle;
 
 /// Why a part was left on the table.
@@ -135,9 +135,7 @@ where
                 on_table.retain(|p| !same_part(p, &at));
             }
             for m in seen_merged {
-                if !merged.iter().any(|k| same_part(k, &m)) {
-                    merged.push(m);
-                }
+                add_part(&mut merged, m);
             }
             let outcome = record.outcome.clone();
             cycles.push(record);

@@ -67,14 +67,10 @@ where
             .unwrap_or_default();
         let near_excluded = |at: &[f64; 2]| exclude.iter().any(|e| same_part(e, at));
         if let Some(tray) = &mut self.tray {
-            for at in &located {
-                if !tray.seen.iter().any(|s| same_part(s, at)) {
-                    tray.seen.push(*at);
-                }
-            }
-            for (p, at) in parts.iter().zip(&located) {
-                if p.merged && !tray.merged.iter().any(|m| same_part(m, at)) {
-                    tray.merged.push(*at);
+            for (p, &at) in parts.iter().zip(&located) {
+                add_part(&mut tray.seen, at);
+                if p.merged {
+                    add_part(&mut tray.merged, at);
                 }
             }
         }
@@ -119,34 +115,40 @@ where
         &mut self,
         pose: WorldPose,
     ) -> Result<(WorldPose, Planned), CycleOutcome> {
-        let mut outcome = match self.observe_and_plan(pose, false) {
-            Err(e @ CycleOutcome::NotAlone { .. }) => e,
-            other => return other.map(|planned| (pose, planned)),
-        };
-        for lift in ALONE_LIFTS_MM {
-            let high = WorldPose::new(pose.x, pose.y, pose.z + lift, pose.theta);
-            if !self.config.envelope.contains(&high) {
-                break;
+        let mut view = pose;
+        let mut lifts = ALONE_LIFTS_MM.into_iter();
+        loop {
+            match self.observe_and_plan(view, false) {
+                Err(e @ CycleOutcome::NotAlone { .. }) => {
+                    let higher = lifts
+                        .next()
+                        .map(|lift| WorldPose::new(pose.x, pose.y, pose.z + lift, pose.theta))
+                        .filter(|p| self.config.envelope.contains(p));
+                    let Some(higher) = higher else {
+                        return Err(e);
+                    };
+                    self.move_to(higher, Station::ObservationPose)?;
+                    view = higher;
+                }
+                other => return other.map(|planned| (view, planned)),
             }
-            self.move_to(high, Station::ObservationPose)?;
-            outcome = match self.observe_and_plan(high, false) {
-                Err(e @ CycleOutcome::NotAlone { .. }) => e,
-                other => return other.map(|planned| (high, planned)),
-            };
         }
-        Err(outcome)
     }
 
     /// A tray part's top height from the eye camera alone, and its
     /// neighbours': every part's outline here and `STEREO_LIFT_MM` higher.
     /// The camera rises straight up, so the top face's image shrinks about
     /// the principal point by `s = (Z₀ − h)/(Z₁ − h)` with the optical
-    /// centre at heights `Z₀`, `Z₁` and the top at `h`. The parts are taken
-    /// for prisms (vertical sides): in any image direction in which the
+    /// centre at heights `Z₀`, `Z₁` and the top at `h`. The part under the
+    /// camera hides its sides under its top, so `s` is the square root of
+    /// its areas' ratio (`top_from_areas`), and where its centroid went
+    /// besides gives the lift's sideways slip. A neighbour's sides show in
+    /// perspective, so its area would not do; the parts are taken for
+    /// prisms (vertical sides): in any image direction in which the
     /// silhouette reaches out from the principal point, its far edge is the
-    /// top face's (the sides seen in perspective lie inside it), so the
-    /// ratio of the two frames' reaches in that direction is `s`, and
-    /// `h = (Z₀ − s·Z₁)/(1 − s)` (see `top_from_reaches`). On a tray the
+    /// top face's, so the ratio of the two frames' reaches in that
+    /// direction, slip allowed for, is `s`, and `h = (Z₀ − s·Z₁)/(1 − s)`
+    /// (`top_from_reaches`). On a tray the
     /// side camera cannot give the height: it looks along x, and any part
     /// in its line of sight before or behind this one merges with it in its
     /// view. Leaves `part_top_mm` unset (the side camera's value is used)
@@ -163,26 +165,25 @@ where
         if !self.config.envelope.contains(&high) {
             return Ok(());
         }
-        let parts_at = |cycle: &mut Self| -> Result<Vec<FoundPart>, CycleOutcome> {
+        // The whole, separate parts of a frame taken at `pose`, and the one
+        // the tracker follows among them.
+        type Seen = (Vec<FoundPart>, Option<FoundPart>);
+        let look = |cycle: &mut Self, pose: &WorldPose| -> Result<Seen, CycleOutcome> {
             let frame = cycle.capture_eye()?;
-            let found = vgr_vision::find_parts(&frame.image, &tracker.parts)
-                .map_err(|e| cycle.vision_fault(e.into()))?;
-            Ok(found
+            let found: Vec<FoundPart> = vgr_vision::find_parts(&frame.image, &tracker.parts)
+                .map_err(|e| cycle.vision_fault(e.into()))?
                 .into_iter()
                 .filter(|p| !p.merged && !p.blob.touches_border)
-                .collect())
+                .collect();
+            let target = tracker
+                .nearest(&found, pose)
+                .map_err(|e| cycle.vision_fault(e.into()))?
+                .cloned();
+            Ok((found, target))
         };
-        let seen_low = parts_at(self)?;
-        let target = tracker
-            .nearest(&seen_low, &low)
-            .map_err(|e| self.vision_fault(e.into()))?
-            .cloned();
+        let (seen_low, target) = look(self, &low)?;
         self.move_to(high, Station::ObservationPose)?;
-        let seen_high = parts_at(self)?;
-        let target_high = tracker
-            .nearest(&seen_high, &high)
-            .map_err(|e| self.vision_fault(e.into()))?
-            .cloned();
+        let (seen_high, target_high) = look(self, &high)?;
         self.move_to(low, Station::ObservationPose)?;
         let camera = &self.config.eye_camera;
         let z0 = camera.position_in_world(&low).z;
@@ -195,16 +196,12 @@ where
         let (own, slip) = match (&target, &target_high) {
             (Some(a), Some(b)) => match top_from_areas(a.blob.area, b.blob.area, z0, z1) {
                 Some(h) => {
-                    let s = (z0 - h) / (z1 - h);
-                    let (u, v) = a.blob.centroid;
-                    let predicted = (centre.0 + (u - centre.0) * s, centre.1 + (v - centre.1) * s);
-                    (
-                        Some(h),
-                        (
-                            b.blob.centroid.0 - predicted.0,
-                            b.blob.centroid.1 - predicted.1,
-                        ),
-                    )
+                    let predicted = lifted(a.blob.centroid, centre, (0.0, 0.0), h, z0, z1);
+                    let slip = (
+                        b.blob.centroid.0 - predicted.0,
+                        b.blob.centroid.1 - predicted.1,
+                    );
+                    (Some(h), slip)
                 }
                 None => (None, (0.0, 0.0)),
             },
@@ -256,15 +253,10 @@ fn tops_by_motion(
 ) -> Vec<(Pixel, f64)> {
     low.iter()
         .filter_map(|a| {
-            let (u0, v0) = a.blob.centroid;
             high.iter()
                 .filter_map(|b| {
                     let h = top_from_reaches(a, b, centre, slip, z0, z1)?;
-                    let s = (z0 - h) / (z1 - h);
-                    let (pu, pv) = (
-                        centre.0 + slip.0 + (u0 - centre.0) * s,
-                        centre.1 + slip.1 + (v0 - centre.1) * s,
-                    );
+                    let (pu, pv) = lifted(a.blob.centroid, centre, slip, h, z0, z1);
                     let miss = (pu - b.blob.centroid.0).hypot(pv - b.blob.centroid.1);
                     (miss <= STEREO_MATCH_PX).then_some((miss, h))
                 })
@@ -272,6 +264,18 @@ fn tops_by_motion(
                 .map(|(_, h)| (a.blob.centroid, h))
         })
         .collect()
+}
+
+/// Where pixel `at` of a frame taken with the optical centre at `z0` lies
+/// in the frame taken from `z1` straight above, for a point at height `h`:
+/// image points scale about the principal point `centre` by
+/// `(z0 − h)/(z1 − h)`, then move by the lift's `slip`.
+fn lifted(at: Pixel, centre: Pixel, slip: Pixel, h: f64, z0: f64, z1: f64) -> Pixel {
+    let s = (z0 - h) / (z1 - h);
+    (
+        centre.0 + slip.0 + (at.0 - centre.0) * s,
+        centre.1 + slip.1 + (at.1 - centre.1) * s,
+    )
 }
 
 /// The top height of a part seen as `low` from optical-centre height `z0`
@@ -346,4 +350,11 @@ const SAME_PART_MM: f64 = 40.0;
 /// Two table positions (world mm) that are one part seen twice.
 pub(crate) fn same_part(a: &[f64; 2], b: &[f64; 2]) -> bool {
     (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_PART_MM
+}
+
+/// Adds `at` to `positions` unless it holds the same part already.
+pub(crate) fn add_part(positions: &mut Vec<[f64; 2]>, at: [f64; 2]) {
+    if !positions.iter().any(|p| same_part(p, &at)) {
+        positions.push(at);
+    }
 }

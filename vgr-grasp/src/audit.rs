@@ -10,11 +10,15 @@
 //!   (rounding at its two ends);
 //! - **antipodal at each contact**: the grasp line lies inside the friction
 //!   cone (`atan μ`, plus 0.15 rad for the disagreement of two normal
-//!   estimates) of every surface normal within 3 px of the contact along the
-//!   boundary, each normal the gradient of the mask smoothed by a Gaussian
-//!   of σ = 2 px (larger σ reaches across thin parts and flips). Taking every normal near the contact is an honest normal
-//!   cone: on a straight or gently curved edge they agree, at a vertex they
-//!   span the two edges and the check fails;
+//!   estimates) of every surface normal within 3 px of the contact that
+//!   faces the finger (from the boundary pixel toward the finger the part
+//!   ends within 1.5 px and stays off for 2 px), each normal the gradient of the mask smoothed by a
+//!   Gaussian of σ = 2 px (larger σ reaches across thin parts and flips).
+//!   Taking every normal near the contact is an honest normal cone: on a
+//!   straight or gently curved edge they agree, at a vertex they span the
+//!   two edges and the check fails. A boundary pixel behind a thin wall (the
+//!   far side of a sliver, the tip of a slit) is no surface the finger
+//!   touches, so it is left out;
 //! - **width** within the gripper's openings;
 //! - **fingers free**: part pixels whose centres lie at least 1 px inside
 //!   the fingers at the open jaw or the bands they sweep while closing (the
@@ -95,6 +99,14 @@ impl GraspAudit {
 const NORMAL_SIGMA: f64 = 2.0;
 /// How far along the boundary from a contact the normal cone reaches, px.
 const CONE_RADIUS: i32 = 3;
+/// How far toward the finger a boundary pixel's part may reach and the pixel
+/// still face the finger, px: its own half pixel, and one more for a
+/// staircase edge seen at a slant.
+const FACING_REACH: f64 = 1.5;
+/// How far past that the way to the finger must stay off the part, px: a
+/// gap up to the normals' σ wide is a slit they do not resolve, no way in
+/// for a finger (a wider gap is the fingers-free check's business).
+const FACING_CLEAR: f64 = NORMAL_SIGMA;
 /// How far the audit's normals may differ from the planner's before a grasp
 /// at the edge of the friction cone fails, rad (8.6°): two estimates of a
 /// digital boundary's normal disagree by a few degrees (the boundary image
@@ -290,9 +302,29 @@ impl Mask<'_> {
         (gx.hypot(gy) > 1e-9).then(|| gy.atan2(gx))
     }
 
-    /// The largest axial angle between `line` and the normals of the
-    /// boundary pixels within `CONE_RADIUS` of `p`; π/2 when no normal can
-    /// be found.
+    /// Whether the finger, coming to (x, y) along the inward direction
+    /// `line`, meets the part there: toward the finger the part ends within
+    /// `FACING_REACH` and does not start again within `FACING_CLEAR` (a
+    /// slit's far side lies across a gap, behind the wall the finger
+    /// touches).
+    fn faces_the_finger(&self, x: i64, y: i64, line: f64) -> bool {
+        let (dx, dy) = (-line.cos(), -line.sin());
+        let on_part = |s: f64| {
+            let (qx, qy) = (x as f64 + s * dx, y as f64 + s * dy);
+            self.part(qx.round() as i64, qy.round() as i64)
+        };
+        let quarters = |px: f64| (px * 4.0) as i32;
+        let Some(leaves) = (1..=quarters(FACING_REACH)).find(|&k| !on_part(f64::from(k) / 4.0))
+        else {
+            return false;
+        };
+        (leaves..=leaves + quarters(FACING_CLEAR)).all(|k| !on_part(f64::from(k) / 4.0))
+    }
+
+    /// The largest axial angle between `line` (the inward direction of the
+    /// grasp at `p`) and the normals of the boundary pixels within
+    /// `CONE_RADIUS` of `p` that face the finger; π/2 when none can be found
+    /// (then no finger reaches the contact: a sliver lies across its way).
     fn worst_normal_angle(&self, p: (f64, f64), line: f64) -> f64 {
         let (cx, cy) = (p.0.round() as i64, p.1.round() as i64);
         let r = i64::from(CONE_RADIUS);
@@ -302,6 +334,7 @@ impl Mask<'_> {
                 let near = (x as f64 - p.0).hypot(y as f64 - p.1) <= f64::from(CONE_RADIUS);
                 if near
                     && self.on_boundary(x, y)
+                    && self.faces_the_finger(x, y, line)
                     && let Some(n) = self.inward_normal(x as f64, y as f64)
                 {
                     let d = axial_angle_between(n, line);

@@ -75,6 +75,36 @@ fn each_known_defect_fails_its_own_check() {
 }
 
 #[test]
+fn a_contact_on_a_thin_wall_is_audited_on_the_wall_not_on_the_slit_behind_it() {
+    // The polygon proptest drew crossing itself: a 1–2 px slit runs 2 px
+    // behind the outline. The planner grasps the wall at (44, 114), whose
+    // normal is 2° off the grasp line; the slit's tip, 3 px away across the
+    // wall, has its normal 0.80 rad off and used to fail the grasp.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/slit_polygon.png");
+    let mask = vgr_vision::fill_holes(&image::open(path).expect("test data").to_luma8());
+    let gripper = Gripper::new(8.0, 20.0, 2.0, 2.0);
+    let on_the_wall = grasp((44.0, 114.0), (51.0, 122.0));
+    assert!(failed(&mask, &on_the_wall, &gripper).is_empty());
+    let [_, (_, all), ..] = plans(&mask, shapes::centroid(&mask), &gripper);
+    assert!(
+        all.ranked
+            .iter()
+            .any(|g| g.p1 == on_the_wall.p1 && g.p2 == on_the_wall.p2)
+    );
+    for g in &all.ranked {
+        assert!(failed(&mask, g, &gripper).is_empty(), "{g:?}");
+    }
+    // Tilted 40° about the wall's contact, the grasp still fails there.
+    let (dx, dy) = (7.0f64, 8.0f64);
+    let (s, c) = 40f64.to_radians().sin_cos();
+    let tilted = grasp(
+        (44.0, 114.0),
+        (44.0 + dx * c - dy * s, 114.0 + dx * s + dy * c),
+    );
+    assert!(failed(&mask, &tilted, &gripper).contains(&CheckKind::FirstContactAntipodal));
+}
+
+#[test]
 fn a_segment_across_a_gap_fails() {
     // A U: two prongs joined at the bottom; the grasp from the left prong's
     // outer edge to the right prong's outer edge crosses the gap.
@@ -204,6 +234,23 @@ fn blob(parts: &[(i32, i32, i32, i32, bool)]) -> GrayImage {
     shapes::blob((160, 120), parts)
 }
 
+/// The vertices in the order of their angle about their mean: a polygon
+/// that does not cross itself. One that does leaves slits and slivers a
+/// pixel or two wide, below what the audit's σ = 2 px normals resolve (the
+/// planner and the audit then disagree about surfaces no finger can reach).
+fn around_their_mean(mut v: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let n = v.len() as f64;
+    let (mx, my) = v
+        .iter()
+        .fold((0.0, 0.0), |(x, y), p| (x + p.0 / n, y + p.1 / n));
+    v.sort_by(|a, b| {
+        (a.1 - my)
+            .atan2(a.0 - mx)
+            .total_cmp(&(b.1 - my).atan2(b.0 - mx))
+    });
+    v
+}
+
 fn arb_shape() -> impl Strategy<Value = GrayImage> {
     prop_oneof![
         (3u32..10, 30.0f64..70.0, 0.3f64..0.9, 0.0f64..1.0)
@@ -214,7 +261,7 @@ fn arb_shape() -> impl Strategy<Value = GrayImage> {
         )
         .prop_map(|parts| blob(&parts)),
         prop::collection::vec((10.0f64..150.0, 10.0f64..150.0), 3..8)
-            .prop_map(|v| shapes::polygon((160, 160), &v)),
+            .prop_map(|v| shapes::polygon((160, 160), &around_their_mean(v))),
     ]
 }
 

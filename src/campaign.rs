@@ -342,7 +342,9 @@ fn end_stage(outcome: &CycleOutcome) -> Option<Stage> {
         | CycleOutcome::VisionFault { stage, .. } => Some(*stage),
         CycleOutcome::PositioningFailed { .. } => Some(Stage::Positioning),
         CycleOutcome::NoGrasp { .. } => Some(Stage::Planning),
-        CycleOutcome::GraspFailed { .. } => Some(Stage::Grasping),
+        CycleOutcome::GraspFailed { .. } | CycleOutcome::CannotPreshape { .. } => {
+            Some(Stage::Grasping)
+        }
         _ => None,
     }
 }

@@ -7,7 +7,7 @@
 use vgr_cell::{
     Calibration, CellConfig, CycleObserver, Devices, NoObserver, SortingCell, TrayRecord,
 };
-use vgr_hal::{ErrorType, GripOutcome, Gripper};
+use vgr_hal::{ErrorType, GripOutcome, Gripper, Opening};
 use vgr_sim::{
     GraspReason, PartClass, PartLocation, SimArm, SimCamera, SimCell, SimGripper, Tray, TrayConfig,
     lay_out_tray,
@@ -62,6 +62,10 @@ impl ErrorType for CountingGripper {
 impl Gripper for CountingGripper {
     fn open(&mut self) -> Result<(), Self::Error> {
         self.gripper.open()
+    }
+
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, Self::Error> {
+        self.gripper.open_to(width_mm)
     }
 
     fn close(&mut self) -> Result<GripOutcome, Self::Error> {

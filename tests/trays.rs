@@ -376,3 +376,117 @@ fn a_part_at_the_edge_of_reach_is_grasped_by_a_grasp_the_arm_can_reach() {
     let attempt = first.attempts.last().expect("a grasp");
     assert!(config.envelope.contains(&attempt.pose.pose));
 }
+
+/// A plug, its long axis along y, boxed in by four 40 mm blocks: 38 mm off
+/// its long sides and 41 mm off its ends, so a fully open finger (45..55 mm
+/// out) lands on a block whichever way the jaws close, and pre-shaped ones
+/// across the plug (its 7 mm half-width, 3 + 3 mm, then 10 mm deep) come
+/// down in the gap.
+fn boxed_plug(sim: &SimCell) -> vgr::sim::PartId {
+    let plug = sim
+        .place_part(
+            LibraryPart::Plug.part(),
+            PartPose::new(40.0, 0.0, std::f64::consts::FRAC_PI_2),
+        )
+        .expect("fits");
+    for (x, y) in [(-18.0, 0.0), (98.0, 0.0), (40.0, 65.0), (40.0, -65.0)] {
+        sim.place_part(LibraryPart::SquareBlock.part(), PartPose::new(x, y, 0.0))
+            .expect("fits");
+    }
+    plug
+}
+
+#[test]
+fn a_part_no_open_jaws_reach_is_grasped_with_the_jaws_pre_shaped() {
+    let mut config = CellConfig::default();
+    config.tray.order = vgr::cell::PickOrder::Nearest;
+    config.tray.max_cycles = 1;
+    // The jaws fully open only: no grasp is clear of the blocks.
+    let sim = SimCell::new(SimConfig::default(), 26).expect("default sim");
+    boxed_plug(&sim);
+    let open_only = CellConfig {
+        gripper: vgr::cell::GripperConfig {
+            pre_shape: false,
+            ..config.gripper
+        },
+        ..config.clone()
+    };
+    let (record, _, grasps) = clear(&sim, open_only);
+    let first = &record.cycles[0];
+    assert_eq!(first.outcome.label(), "no-grasp", "{}", first.outcome);
+    assert!(grasps.is_empty());
+    // Pre-shaped: sorted at the first try, the fingers clear of every block
+    // by the simulator's geometry.
+    let sim = SimCell::new(SimConfig::default(), 26).expect("default sim");
+    let plug = boxed_plug(&sim);
+    let (record, collisions, grasps) = clear(&sim, config.clone());
+    let first = &record.cycles[0];
+    assert!(first.outcome.is_sorted(), "{}", first.outcome);
+    assert_eq!(first.attempts.len(), 1);
+    let opening = first.attempts[0].pose.opening_mm.expect("pre-shaped");
+    let width = first.attempts[0].pose.width_mm;
+    // The grasp's width, 3 mm each side for the planner's margin and 3 more
+    // for the approach: far narrower than the 90 mm open jaws.
+    assert!(
+        (opening - (width + 12.0)).abs() < 1.0,
+        "{opening} for {width}"
+    );
+    assert_eq!(grasps[0].reason, vgr::sim::GraspReason::Held);
+    assert_eq!(collisions, 0);
+    assert_eq!(
+        sim.part(plug).expect("placed").location,
+        PartLocation::Bin("reject".into())
+    );
+}
+
+/// The simulated jaws without `open_to`: they cannot pre-shape.
+struct OpenCloseOnly(vgr::sim::SimGripper);
+
+impl vgr::hal::ErrorType for OpenCloseOnly {
+    type Error = vgr::sim::SimError;
+}
+
+impl vgr::hal::Gripper for OpenCloseOnly {
+    fn open(&mut self) -> Result<(), Self::Error> {
+        self.0.open()
+    }
+    fn close(&mut self) -> Result<vgr::hal::GripOutcome, Self::Error> {
+        self.0.close()
+    }
+}
+
+#[test]
+fn a_gripper_that_cannot_pre_shape_never_comes_down_wide_open_on_a_boxed_in_part() {
+    let sim = SimCell::new(SimConfig::default(), 26).expect("default sim");
+    let plug = boxed_plug(&sim);
+    let mut config = CellConfig::default();
+    config.tray.order = vgr::cell::PickOrder::Nearest;
+    config.tray.max_cycles = 1;
+    let devices = vgr::cell::Devices::new(
+        sim.eye_camera(),
+        sim.side_camera(),
+        sim.arm(),
+        OpenCloseOnly(sim.gripper()),
+    );
+    let mut cell = vgr::cell::SortingCell::new(config, devices, calibration()).expect("valid");
+    let record = cell.clear_table();
+    let first = &record.cycles[0];
+    match first.outcome {
+        vgr::cell::CycleOutcome::CannotPreshape {
+            asked_mm,
+            opened_mm,
+        } => {
+            assert!(asked_mm < 40.0, "{asked_mm}");
+            assert_eq!(opened_mm, None);
+        }
+        ref other => panic!("{other}"),
+    }
+    // The jaws never closed: nothing came down on the blocks.
+    assert!(first.attempts.is_empty());
+    assert!(sim.last_grasp().is_none());
+    assert_eq!(
+        sim.part(plug).expect("placed").location,
+        PartLocation::Table
+    );
+    assert!(first.safe.is_safe());
+}

@@ -154,6 +154,7 @@ where
             record: PartRecord::new(index),
             stage: Stage::Start,
             holding: false,
+            jaws_pre_shaped: false,
             tray,
         };
         let outcome = match cycle.run() {

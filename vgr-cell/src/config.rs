@@ -164,9 +164,32 @@ pub struct GripperConfig {
     /// The body's width across the grasp axis, mm (it spans the open jaws
     /// along the axis). Default 70 (vgr-sim's gripper).
     pub body_width_mm: f64,
+    /// Whether the cell may pre-shape the jaws ([`vgr_hal::Gripper::open_to`]):
+    /// a part that no grasp reaches with the jaws fully open (a neighbour,
+    /// or the part itself, under a finger's path) is planned again with the
+    /// jaws opened, before they come down, to the grasp's width plus
+    /// `approach_clearance_mm` each side. A gripper that cannot pre-shape
+    /// answers [`vgr_hal::Opening::Full`], and such a part ends its cycle
+    /// [`crate::CycleOutcome::CannotPreshape`] before the jaws come down:
+    /// nothing is lost against never trying. Default true.
+    pub pre_shape: bool,
+    /// How far outside the contacts the pre-shaped jaws come down, mm,
+    /// besides `clearance_mm` (which the planner's fingers already keep): the
+    /// real fingers land this plus `clearance_mm` off the part, twice the
+    /// error budget, since a finger that lands on the part's own edge spoils
+    /// the grasp. Default 3.
+    pub approach_clearance_mm: f64,
 }
 
 impl GripperConfig {
+    /// The jaw opening, mm, that gives the planner's approach `opening_px`
+    /// at `px_per_mm`: the planner's fingers are grown by `clearance_mm`
+    /// each side, so the real ones open that much wider on each side to sit
+    /// inside them; at most `max_opening_mm`.
+    pub fn jaw_opening_mm(&self, opening_px: f64, px_per_mm: f64) -> f64 {
+        (opening_px / px_per_mm + 2.0 * self.clearance_mm).min(self.max_opening_mm)
+    }
+
     /// The gripper as the planner sees it, in pixels at `px_per_mm`: the
     /// opening narrowed by the clearance on both sides, the finger footprint
     /// grown by it, so the modelled fingers cover the real ones with margin.
@@ -192,6 +215,8 @@ impl Default for GripperConfig {
             clearance_mm: 3.0,
             finger_length_mm: 45.0,
             body_width_mm: 70.0,
+            pre_shape: true,
+            approach_clearance_mm: 3.0,
         }
     }
 }
@@ -531,6 +556,15 @@ impl CellConfig {
             return Err(Error::config(
                 "gripper.clearance_mm",
                 format!("must be finite and non-negative, got {}", g.clearance_mm),
+            ));
+        }
+        if !(g.approach_clearance_mm.is_finite() && g.approach_clearance_mm >= 0.0) {
+            return Err(Error::config(
+                "gripper.approach_clearance_mm",
+                format!(
+                    "must be finite and non-negative, got {}",
+                    g.approach_clearance_mm
+                ),
             ));
         }
         if g.min_opening_mm >= g.max_opening_mm - 2.0 * g.clearance_mm {

@@ -9,7 +9,7 @@
 
 use std::sync::Arc;
 
-use vgr_hal::{Arm, Camera, Error as _, ErrorKind, Frame, GripOutcome, Gripper};
+use vgr_hal::{Arm, Camera, Error as _, ErrorKind, Frame, GripOutcome, Gripper, Opening};
 use vgr_kinematics::WorldPose;
 use vgr_servo::RunTrace;
 
@@ -35,6 +35,10 @@ use crate::tray_state::TrayCycle;
 const SAME_GRASP_MM: f64 = 4.0;
 /// … when their axes are also within this, rad.
 const SAME_GRASP_RAD: f64 = 0.2;
+/// How much wider than asked pre-shaped jaws may open, mm: the planner's
+/// margin (`gripper.clearance_mm`) is for the arm's error, so a gripper's
+/// own must be well below it.
+const PRE_SHAPE_TOLERANCE_MM: f64 = 0.5;
 
 /// One cycle in progress: the cell's devices and the record being written.
 pub(crate) struct Cycle<'c, E, S, A, G> {
@@ -46,6 +50,8 @@ pub(crate) struct Cycle<'c, E, S, A, G> {
     pub(crate) stage: Stage,
     /// The gripper reported holding the part and has not let go of it.
     pub(crate) holding: bool,
+    /// The jaws were last opened pre-shaped, not fully.
+    pub(crate) jaws_pre_shaped: bool,
     /// For a cycle of [`SortingCell::clear_table`](crate::SortingCell::clear_table):
     /// which parts not to choose, and the chosen one's tracker.
     pub(crate) tray: Option<TrayCycle>,
@@ -156,6 +162,10 @@ where
             let approach = pose.approach(observe_pose.z);
             self.move_to(approach, Station::GraspApproach)?;
             self.snapshot(&format!("TURNED #{attempt}"));
+            // Above the parts, the jaws take the opening the plan is for.
+            if pose.opening_mm.is_some() || self.jaws_pre_shaped {
+                self.open_for(&pose)?;
+            }
             self.move_to(pose.pose, Station::GraspPose)?;
             let result = self.close_gripper()?;
             self.record.attempts.push(GraspAttempt {
@@ -170,7 +180,8 @@ where
                 break;
             }
             self.record.events.push(Event::GraspEmpty { attempt });
-            self.open_gripper()?;
+            // Down among the parts the jaws open no wider than they came.
+            self.open_for(&pose)?;
             self.move_to(approach, Station::LiftAfterEmptyGrasp)?;
         }
         if !self.holding {
@@ -346,6 +357,9 @@ where
                 grasp_z,
             )
             .map_err(|e| self.vision_fault(e))?;
+            if planned.pre_shape {
+                pose.opening_mm = Some(c.gripper.jaw_opening_mm(grasp.opening, obs.px_per_mm));
+            }
             // The hand-eye residual, measured in the tool frame at the
             // observation heading.
             let [cx, cy] = c.motion.grasp_correction_mm;
@@ -588,10 +602,34 @@ where
     }
 
     fn open_gripper(&mut self) -> Result<(), CycleOutcome> {
+        self.jaws_pre_shaped = false;
         self.devices
             .gripper
             .open()
             .map_err(|e| self.fault(Device::Gripper, e))
+    }
+
+    /// Opens the jaws as wide as `pose` comes down with: pre-shaped to its
+    /// [`GraspPose::opening_mm`], or fully. A gripper that opens wider than
+    /// asked (it cannot pre-shape) ends the cycle
+    /// [`CycleOutcome::CannotPreshape`].
+    fn open_for(&mut self, pose: &GraspPose) -> Result<(), CycleOutcome> {
+        let Some(asked_mm) = pose.opening_mm else {
+            return self.open_gripper();
+        };
+        self.jaws_pre_shaped = true;
+        let opened_mm = match self.devices.gripper.open_to(asked_mm) {
+            Ok(Opening::Width { width_mm }) => Some(width_mm),
+            Ok(Opening::Full) => None,
+            Err(e) => return Err(self.fault(Device::Gripper, e)),
+        };
+        match opened_mm {
+            Some(w) if w <= asked_mm + PRE_SHAPE_TOLERANCE_MM => Ok(()),
+            _ => Err(CycleOutcome::CannotPreshape {
+                asked_mm,
+                opened_mm,
+            }),
+        }
     }
 
     fn close_gripper(&mut self) -> Result<GripResult, CycleOutcome> {

@@ -87,6 +87,10 @@ pub struct GraspPose {
     /// grasp centre, at the grasp height, turned so the jaws close along the
     /// grasp axis.
     pub pose: WorldPose,
+    /// The jaw opening to come down with, mm: `None` opens the jaws fully,
+    /// a width pre-shapes them to it ([`vgr_hal::Gripper::open_to`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub opening_mm: Option<f64>,
 }
 
 impl GraspPose {
@@ -97,7 +101,8 @@ impl GraspPose {
     }
 }
 
-/// Converts an image grasp to an arm pose.
+/// Converts an image grasp to an arm pose (with the jaws fully open: set
+/// [`GraspPose::opening_mm`] to pre-shape them).
 ///
 /// * `tool` is the pose at which the image was taken, `camera` the eye camera
 ///   model, `plane_z` the height of the part's top face (mm).
@@ -141,6 +146,7 @@ pub fn grasp_pose(
         axis_angle,
         width_mm,
         pose: WorldPose::new(c.x, c.y, grasp_z, theta),
+        opening_mm: None,
     })
 }
 

@@ -33,7 +33,9 @@
 //!    grasp into an arm pose through the camera model (camera-to-gripper offset);
 //! 4. turns to the grasp angle, descends and closes; if the jaws close on
 //!    nothing it looks again and tries the next-best grasp once, then reports
-//!    [`CycleOutcome::GraspFailed`];
+//!    [`CycleOutcome::GraspFailed`]. A part that no grasp reaches with the
+//!    jaws fully open is planned again with them pre-shaped to the grasp's
+//!    width ([`GripperConfig::pre_shape`], `vgr_hal::Gripper::open_to`);
 //! 5. classifies by compactness (Eq. 43) and places the part in the accept bin
 //!    (right) or the reject bin (left);
 //! 6. records everything in a [`PartRecord`], and — however the cycle ended —

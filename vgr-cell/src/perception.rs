@@ -126,6 +126,9 @@ pub(crate) struct Planned {
     pub(crate) compactness: f64,
     pub(crate) gripper: Gripper,
     pub(crate) plan: PlanReport,
+    /// Whether the plan is for pre-shaped jaws (each grasp's
+    /// [`vgr_grasp::Grasp::opening`]), not fully open ones.
+    pub(crate) pre_shape: bool,
 }
 
 /// Measures the part at `pose` and plans a grasp on it.
@@ -185,24 +188,47 @@ pub(crate) fn observe_and_plan(
         .ok_or(VisionError::NoTarget { blobs: 0 })?;
     let boundary = boundary_image(&mask, &config.vision.shell)?;
     let depth = config.motion.grasp_depth_mm.min(part_top_mm / 2.0);
-    let (plan, grasp_depth_mm) = match &neighbours {
-        None => (
-            plan_grasp(&boundary, blob.centroid, &gripper, planner)?,
-            depth,
-        ),
+    let plan_at = |depth: f64, planner: &vgr_grasp::PlannerConfig| match &neighbours {
+        None => plan_grasp(&boundary, blob.centroid, &gripper, planner),
         Some(neighbours) => {
-            let plan_at = |depth: f64| {
-                let obstacles = neighbours.obstacles(config, part_top_mm, depth, px_per_mm);
-                plan_grasp_among(&boundary, blob.centroid, &gripper, planner, &obstacles)
-            };
-            let plan = plan_at(depth)?;
-            let shallow = config.tray.shallowest_grasp_mm;
-            if plan.grasp.is_none() && shallow < depth && plan.rejections().neighbour > 0 {
-                (plan_at(shallow)?, shallow)
-            } else {
-                (plan, depth)
+            let obstacles = neighbours.obstacles(config, part_top_mm, depth, px_per_mm);
+            plan_grasp_among(&boundary, blob.centroid, &gripper, planner, &obstacles)
+        }
+    };
+    // The jaws fully open at the configured depth first (the thesis' grasp);
+    // then, for a tray part whose neighbours are in the way, shallower; then
+    // with the jaws pre-shaped, at each of those depths. Only a plan the
+    // fingers' path spoiled can gain from another try.
+    let shallow = config.tray.shallowest_grasp_mm;
+    let depths: &[f64] = if neighbours.is_some() && shallow < depth {
+        &[depth, shallow]
+    } else {
+        &[depth]
+    };
+    let pre_shaped = vgr_grasp::PlannerConfig {
+        approach_clearance: Some(config.gripper.approach_clearance_mm * px_per_mm),
+        ..*planner
+    };
+    let shapes: &[bool] = if config.gripper.pre_shape {
+        &[false, true]
+    } else {
+        &[false]
+    };
+    let mut tried = None;
+    'tries: for &pre_shape in shapes {
+        for &d in depths {
+            let plan = plan_at(d, if pre_shape { &pre_shaped } else { planner })?;
+            let blocked = plan.rejections().neighbour > 0 || plan.rejections().collision > 0;
+            let done = plan.grasp.is_some() || !blocked;
+            tried = Some((plan, pre_shape, d));
+            if done {
+                break 'tries;
             }
         }
+    }
+    // (Never: both lists have an entry.)
+    let Some((plan, pre_shape, grasp_depth_mm)) = tried else {
+        return Ok(Observed::NotSeen);
     };
     Ok(Observed::Planned(Box::new(Planned {
         measurement: PartMeasurement {
@@ -217,6 +243,7 @@ pub(crate) fn observe_and_plan(
         compactness: blob.compactness(),
         gripper,
         plan,
+        pre_shape,
     })))
 }
 

@@ -184,6 +184,16 @@ pub enum CycleOutcome {
         /// The planner's statistics.
         cause: NoGraspCause,
     },
+    /// The only grasps were for pre-shaped jaws, and the gripper opened
+    /// wider than asked (fully: it cannot pre-shape); the jaws did not come
+    /// down. Implement [`vgr_hal::Gripper::open_to`] for the gripper, or set
+    /// `gripper.pre_shape` to false.
+    CannotPreshape {
+        /// The opening asked for, mm.
+        asked_mm: f64,
+        /// The opening the gripper reported, mm (`None`: fully).
+        opened_mm: Option<f64>,
+    },
     /// Every grasp attempt closed on nothing.
     GraspFailed {
         /// How many were tried.
@@ -255,6 +265,7 @@ impl CycleOutcome {
             CycleOutcome::NotAlone { .. } => "not-alone".into(),
             CycleOutcome::PositioningFailed { .. } => "positioning-failed".into(),
             CycleOutcome::NoGrasp { .. } => "no-grasp".into(),
+            CycleOutcome::CannotPreshape { .. } => "cannot-preshape".into(),
             CycleOutcome::GraspFailed { .. } => "grasp-failed".into(),
             CycleOutcome::Unreachable { .. } => "unreachable".into(),
             CycleOutcome::HardwareFault { cause, .. } => match cause.hardware_kind() {
@@ -283,6 +294,16 @@ impl std::fmt::Display for CycleOutcome {
             ),
             CycleOutcome::PositioningFailed { cause } => write!(f, "positioning failed: {cause}"),
             CycleOutcome::NoGrasp { cause } => write!(f, "no acceptable grasp: {cause}"),
+            CycleOutcome::CannotPreshape {
+                asked_mm,
+                opened_mm,
+            } => {
+                let opened = opened_mm.map_or("fully".into(), |w| format!("to {w:.1} mm"));
+                write!(
+                    f,
+                    "the grasp needs the jaws pre-shaped to {asked_mm:.1} mm, and the gripper opened {opened}; the jaws did not come down"
+                )
+            }
             CycleOutcome::GraspFailed { attempts } => {
                 write!(f, "grasp failed: {attempts} attempt(s) closed on nothing")
             }

@@ -11,7 +11,7 @@
 //! | `/eye/capture`, `/side/capture` | `vgr.Capture` | every capture: sequence and timestamp, or the error |
 //! | `/arm/call` | `vgr.ArmCall` | every `pose()` and `move_to()`: the target, the pose or the error |
 //! | `/arm/tool` | `foxglove.FrameTransform` | the tool frame in `world` (m), after every successful call |
-//! | `/gripper/call` | `vgr.GripperCall` | every `open()` and `close()`: the outcome or the error |
+//! | `/gripper/call` | `vgr.GripperCall` | every `open()`, `close()` and `open_to()`: the outcome or the error |
 //!
 //! Messages are JSON (`message_encoding = "json"`, schemas as JSON Schema),
 //! so Foxglove opens the file without plugins; byte fields are base64, as
@@ -44,7 +44,7 @@ use std::time::{Duration, Instant};
 use base64::Engine as _;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
-use vgr_hal::{Arm, Camera, ErrorKind, ErrorType, Frame, GripOutcome, Gripper, WorldPose};
+use vgr_hal::{Arm, Camera, ErrorKind, ErrorType, Frame, GripOutcome, Gripper, Opening, WorldPose};
 
 /// The topics [`Recorded`] devices write.
 pub mod topics {
@@ -412,6 +412,8 @@ pub enum GripperCall {
     Open,
     /// `close()`.
     Close,
+    /// `open_to(width_mm)`.
+    OpenTo,
 }
 
 /// `vgr.GripperCall`: one gripper call and its result.
@@ -420,10 +422,30 @@ pub struct GripperMessage {
     /// The call.
     pub call: GripperCall,
     /// What `close()` reported: the jaw width when holding, `None` when
-    /// empty (or for `open()`).
+    /// empty (or for `open()` and `open_to()`).
     pub holding_mm: Option<f64>,
+    /// The width `open_to()` asked for, mm (absent for the other calls).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width_mm: Option<f64>,
+    /// How far `open_to()` opened the jaws, mm; `None` when fully
+    /// ([`vgr_hal::Opening::Full`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub opened_mm: Option<f64>,
     /// The error, when the call failed.
     pub error: Option<ErrorMessage>,
+}
+
+impl GripperMessage {
+    /// A message for `call` with no values and no error.
+    fn of(call: GripperCall) -> Self {
+        Self {
+            call,
+            holding_mm: None,
+            width_mm: None,
+            opened_mm: None,
+            error: None,
+        }
+    }
 }
 
 /// Which camera a [`Recorded`] camera is, for its topics.
@@ -625,12 +647,7 @@ impl<A: Arm> Arm for Recorded<A> {
 }
 
 impl<G: Gripper> Recorded<G> {
-    fn log_gripper(&self, call: GripperCall, holding_mm: Option<f64>, error: Option<ErrorMessage>) {
-        let message = GripperMessage {
-            call,
-            holding_mm,
-            error,
-        };
+    fn log_gripper(&self, message: GripperMessage) {
         let logged = self
             .recorder
             .write_json(
@@ -647,25 +664,39 @@ impl<G: Gripper> Recorded<G> {
 impl<G: Gripper> Gripper for Recorded<G> {
     fn open(&mut self) -> Result<(), G::Error> {
         let result = self.device.open();
-        self.log_gripper(
-            GripperCall::Open,
-            None,
-            result.as_ref().err().map(ErrorMessage::of),
-        );
+        self.log_gripper(GripperMessage {
+            error: result.as_ref().err().map(ErrorMessage::of),
+            ..GripperMessage::of(GripperCall::Open)
+        });
         result
     }
 
     fn close(&mut self) -> Result<GripOutcome, G::Error> {
         let result = self.device.close();
-        let holding = match &result {
+        let holding_mm = match &result {
             Ok(GripOutcome::Holding { width_mm }) => Some(*width_mm),
             _ => None,
         };
-        self.log_gripper(
-            GripperCall::Close,
-            holding,
-            result.as_ref().err().map(ErrorMessage::of),
-        );
+        self.log_gripper(GripperMessage {
+            holding_mm,
+            error: result.as_ref().err().map(ErrorMessage::of),
+            ..GripperMessage::of(GripperCall::Close)
+        });
+        result
+    }
+
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, G::Error> {
+        let result = self.device.open_to(width_mm);
+        let opened_mm = match &result {
+            Ok(Opening::Width { width_mm }) => Some(*width_mm),
+            _ => None,
+        };
+        self.log_gripper(GripperMessage {
+            width_mm: Some(width_mm),
+            opened_mm,
+            error: result.as_ref().err().map(ErrorMessage::of),
+            ..GripperMessage::of(GripperCall::OpenTo)
+        });
         result
     }
 }

@@ -39,7 +39,7 @@ use std::time::Duration;
 use base64::Engine as _;
 use image::GrayImage;
 use thiserror::Error;
-use vgr_hal::{Arm, Camera, ErrorKind, ErrorType, Frame, GripOutcome, Gripper, WorldPose};
+use vgr_hal::{Arm, Camera, ErrorKind, ErrorType, Frame, GripOutcome, Gripper, Opening, WorldPose};
 
 use crate::record::{
     ArmCall, ArmMessage, CameraRole, CaptureMessage, ErrorMessage, GripperCall, GripperMessage,
@@ -98,6 +98,10 @@ enum Answer {
     },
     Gripper {
         call: GripperCall,
+        /// The width `open_to()` asked for.
+        width_mm: Option<f64>,
+        /// `close()`'s holding width, or `open_to()`'s opening (`None`:
+        /// empty, or fully open).
         result: Result<Option<f64>, ReplayedError>,
     },
 }
@@ -224,10 +228,12 @@ impl ReplayLog {
                             kind: e.kind,
                             message: e.message,
                         }),
+                        None if m.call == GripperCall::OpenTo => Ok(m.opened_mm),
                         None => Ok(m.holding_mm),
                     };
                     log.gripper.push_back(call(Answer::Gripper {
                         call: m.call,
+                        width_mm: m.width_mm,
                         result,
                     }));
                     seen_call = true;
@@ -727,16 +733,34 @@ impl ErrorType for ReplayGripper {
 }
 
 impl ReplayGripper {
-    fn call(&mut self, now: GripperCall) -> Result<Option<f64>, ReplayedError> {
-        let name = |c: GripperCall| match c {
-            GripperCall::Open => "open()".to_string(),
-            GripperCall::Close => "close()".to_string(),
+    /// Serves the next recorded gripper answer if it is `now`'s (for
+    /// `open_to`, a width within the arm's tolerance in mm of `width_mm`).
+    fn call(
+        &mut self,
+        now: GripperCall,
+        width_mm: Option<f64>,
+    ) -> Result<Option<f64>, ReplayedError> {
+        let name = |c: GripperCall, w: Option<f64>| match (c, w) {
+            (GripperCall::Open, _) => "open()".to_string(),
+            (GripperCall::Close, _) => "close()".to_string(),
+            (GripperCall::OpenTo, Some(w)) => format!("open_to({w:.3} mm)"),
+            (GripperCall::OpenTo, None) => "open_to(?)".to_string(),
         };
-        let answer = self.shared.next(3, "gripper", name(now), |a, _| match a {
-            Answer::Gripper { call, .. } if *call == now => Ok(()),
-            Answer::Gripper { call, .. } => Err(name(*call)),
-            _ => Err("another device's call".into()),
-        })?;
+        let same_width = |recorded: Option<f64>, tol: f64| match (recorded, width_mm) {
+            (Some(r), Some(w)) => (r - w).abs() <= tol,
+            (r, w) => r.is_none() && w.is_none(),
+        };
+        let answer = self
+            .shared
+            .next(3, "gripper", name(now, width_mm), |a, tol| match a {
+                Answer::Gripper {
+                    call, width_mm: w, ..
+                } if *call == now && same_width(*w, tol.mm) => Ok(()),
+                Answer::Gripper {
+                    call, width_mm: w, ..
+                } => Err(name(*call, *w)),
+                _ => Err("another device's call".into()),
+            })?;
         match answer {
             Answer::Gripper { result, .. } => result,
             _ => unreachable_answer("gripper"),
@@ -746,13 +770,20 @@ impl ReplayGripper {
 
 impl Gripper for ReplayGripper {
     fn open(&mut self) -> Result<(), ReplayedError> {
-        self.call(GripperCall::Open).map(|_| ())
+        self.call(GripperCall::Open, None).map(|_| ())
     }
 
     fn close(&mut self) -> Result<GripOutcome, ReplayedError> {
-        Ok(match self.call(GripperCall::Close)? {
+        Ok(match self.call(GripperCall::Close, None)? {
             Some(width_mm) => GripOutcome::Holding { width_mm },
             None => GripOutcome::Empty,
+        })
+    }
+
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, ReplayedError> {
+        Ok(match self.call(GripperCall::OpenTo, Some(width_mm))? {
+            Some(width_mm) => Opening::Width { width_mm },
+            None => Opening::Full,
         })
     }
 }

@@ -6,8 +6,10 @@
 use proptest::prelude::*;
 use vgr_drivers::image_sequence::ImageSequence;
 use vgr_drivers::record::{CameraRole, Recorded, Recorder, topics};
-use vgr_drivers::replay::{ReplayLog, ReplayedError, Tolerance};
-use vgr_hal::{Arm, Camera, Error as _, ErrorKind, ErrorType, GripOutcome, Gripper, WorldPose};
+use vgr_drivers::replay::{Divergence, ReplayLog, ReplayedError, Tolerance};
+use vgr_hal::{
+    Arm, Camera, Error as _, ErrorKind, ErrorType, GripOutcome, Gripper, Opening, WorldPose,
+};
 
 /// An arm that moves exactly, refuses z < 0 and faults on its third move.
 #[derive(Debug, Default)]
@@ -67,6 +69,28 @@ impl Gripper for TestGripper {
             GripOutcome::Empty
         })
     }
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, TestError> {
+        Ok(Opening::Width {
+            width_mm: width_mm.clamp(5.0, 90.0),
+        })
+    }
+}
+
+/// A gripper that cannot pre-shape: `open_to` is the trait's default.
+#[derive(Debug, Default)]
+struct OpenCloseGripper;
+
+impl ErrorType for OpenCloseGripper {
+    type Error = TestError;
+}
+
+impl Gripper for OpenCloseGripper {
+    fn open(&mut self) -> Result<(), TestError> {
+        Ok(())
+    }
+    fn close(&mut self) -> Result<GripOutcome, TestError> {
+        Ok(GripOutcome::Empty)
+    }
 }
 
 fn images(n: u8) -> Vec<image::GrayImage> {
@@ -106,6 +130,7 @@ fn drive<E: Camera, S: Camera, A: Arm, G: Gripper>(
     out.push(format!("{:?}", arm.pose()));
     out.push(format!("{:?}", gripper.close()));
     out.push(format!("{:?}", gripper.close()));
+    out.push(format!("{:?}", gripper.open_to(120.0)));
     out.push(format!("{:?}", gripper.open()));
     out
 }
@@ -140,7 +165,7 @@ fn recording() -> (Vec<String>, Vec<u8>) {
 fn a_replay_answers_every_call_as_recorded() {
     let (live, bytes) = recording();
     let log = ReplayLog::from_bytes(&bytes).unwrap();
-    assert_eq!(log.call_counts(), [2, 1, 6, 3]);
+    assert_eq!(log.call_counts(), [2, 1, 6, 4]);
     let mut d = log.devices(Tolerance::default());
     let replayed = drive(
         &mut d.eye,
@@ -159,6 +184,38 @@ fn a_replay_answers_every_call_as_recorded() {
         live[5].contains("OutOfWorkspace") && live[6].contains("Fault"),
         "{live:?}"
     );
+    // The pre-shaping open, clamped to the jaws' 90 mm.
+    assert_eq!(live[11], "Ok(Width { width_mm: 90.0 })");
+}
+
+#[test]
+fn a_pre_shaping_open_replays_its_opening_and_a_different_width_diverges() {
+    let recorder = Recorder::in_memory().unwrap();
+    let mut shaping = Recorded::device(TestGripper::default(), &recorder);
+    let mut full = Recorded::device(OpenCloseGripper, &recorder);
+    assert_eq!(
+        shaping.open_to(30.0).unwrap(),
+        Opening::Width { width_mm: 30.0 }
+    );
+    assert_eq!(full.open_to(30.0).unwrap(), Opening::Full);
+    assert_eq!(
+        shaping.open_to(40.0).unwrap(),
+        Opening::Width { width_mm: 40.0 }
+    );
+    let bytes = recorder.finish().unwrap().bytes.unwrap();
+    let log = ReplayLog::from_bytes(&bytes).unwrap();
+    assert_eq!(log.call_counts(), [0, 0, 0, 3]);
+    let mut gripper = log.devices(Tolerance::default()).gripper;
+    assert_eq!(
+        gripper.open_to(30.0).unwrap(),
+        Opening::Width { width_mm: 30.0 }
+    );
+    assert_eq!(gripper.open_to(30.0).unwrap(), Opening::Full);
+    assert!(matches!(
+        gripper.open_to(45.0),
+        Err(ReplayedError::Diverged(Divergence { ref recorded, ref now, .. }))
+            if recorded == "open_to(40.000 mm)" && now == "open_to(45.000 mm)"
+    ));
 }
 
 #[test]

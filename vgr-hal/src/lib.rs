@@ -32,7 +32,10 @@
 //!    * [`Gripper::open`] opens fully and releases; [`Gripper::close`]
 //!      reports [`GripOutcome::Holding`] with the jaw separation when the
 //!      jaws stopped on something, [`GripOutcome::Empty`] when they closed
-//!      fully.
+//!      fully. [`Gripper::open_to`] pre-shapes the jaws to a width before a
+//!      grasp, so the fingers come down nearer the part; a gripper that
+//!      cannot leaves it out, and the default opens fully and says so
+//!      ([`Opening::Full`]).
 //!
 //! **A camera** over a hypothetical frame-grabber SDK looks like this:
 //!
@@ -98,7 +101,7 @@
 //! jaw-width reading; `close` reports what the width says.
 //!
 //! ```
-//! use vgr_hal::{ErrorKind, ErrorType, GripOutcome, Gripper};
+//! use vgr_hal::{ErrorKind, ErrorType, GripOutcome, Gripper, Opening};
 //!
 //! #[derive(Debug, thiserror::Error)]
 //! #[error("gripper did not finish within its timeout")]
@@ -137,9 +140,17 @@
 //!             GripOutcome::Empty
 //!         })
 //!     }
+//!     // Only for a gripper with a position command (a servo-driven jaw);
+//!     // leave it out and the default opens fully.
+//!     fn open_to(&mut self, width_mm: f64) -> Result<Opening, Stalled> {
+//!         // Real driver: refuse NaN with your own error before sending.
+//!         self.width_mm = width_mm.clamp(CLOSED_MM, OPEN_MM);
+//!         Ok(Opening::Width { width_mm: self.width_mm })
+//!     }
 //! }
 //!
 //! let mut jaws = Jaws { width_mm: OPEN_MM, part_mm: Some(70.0) };
+//! assert_eq!(jaws.open_to(80.0)?, Opening::Width { width_mm: 80.0 });
 //! assert_eq!(jaws.close()?, GripOutcome::Holding { width_mm: 70.0 });
 //! jaws.open()?;
 //! jaws.part_mm = None;
@@ -265,6 +276,20 @@ impl GripOutcome {
     }
 }
 
+/// How far [`Gripper::open_to`] opened the jaws.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Opening {
+    /// Fully, as [`Gripper::open`] does: the gripper cannot pre-shape.
+    Full,
+    /// To this jaw separation, mm (the width asked for, within the gripper's
+    /// range).
+    Width {
+        /// Jaw separation, mm.
+        width_mm: f64,
+    },
+}
+
 /// A parallel-jaw gripper.
 pub trait Gripper: ErrorType {
     /// Opens the jaws fully (to the gripper's maximum opening) and releases
@@ -272,6 +297,19 @@ pub trait Gripper: ErrorType {
     fn open(&mut self) -> Result<(), Self::Error>;
     /// Closes the jaws and reports what they hold.
     fn close(&mut self) -> Result<GripOutcome, Self::Error>;
+    /// Opens the jaws to `width_mm` apart (pre-shaping, before a grasp) and
+    /// releases whatever they hold; reports how far they opened. A width
+    /// outside the gripper's range opens to the nearest end of it; one that
+    /// is not finite is refused with an error.
+    ///
+    /// The default opens fully ([`Gripper::open`]) and reports
+    /// [`Opening::Full`], so a gripper that cannot pre-shape need not
+    /// implement it; a caller that planned for a narrower opening then knows
+    /// not to come down with the jaws wide open.
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, Self::Error> {
+        let _ = width_mm;
+        self.open().map(|()| Opening::Full)
+    }
 }
 
 impl<T: Camera + ?Sized> Camera for &mut T {
@@ -311,6 +349,9 @@ impl<T: Gripper + ?Sized> Gripper for &mut T {
     fn close(&mut self) -> Result<GripOutcome, Self::Error> {
         (**self).close()
     }
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, Self::Error> {
+        (**self).open_to(width_mm)
+    }
 }
 
 impl<T: Gripper + ?Sized> Gripper for Box<T> {
@@ -319,6 +360,9 @@ impl<T: Gripper + ?Sized> Gripper for Box<T> {
     }
     fn close(&mut self) -> Result<GripOutcome, Self::Error> {
         (**self).close()
+    }
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, Self::Error> {
+        (**self).open_to(width_mm)
     }
 }
 
@@ -358,6 +402,72 @@ mod tests {
         let q = WorldPose::new(4.0, 5.0, 6.0, -0.5);
         let boxed: Box<dyn Arm<Error = std::convert::Infallible>> = Box::new(arm);
         assert_eq!(drive(boxed, q), q);
+    }
+
+    /// Jaws with only `open` and `close`, counting the opens.
+    struct OpenClose {
+        opens: u32,
+    }
+
+    impl ErrorType for OpenClose {
+        type Error = std::convert::Infallible;
+    }
+
+    impl Gripper for OpenClose {
+        fn open(&mut self) -> Result<(), Self::Error> {
+            self.opens += 1;
+            Ok(())
+        }
+        fn close(&mut self) -> Result<GripOutcome, Self::Error> {
+            Ok(GripOutcome::Empty)
+        }
+    }
+
+    /// Jaws that pre-shape, within 5..=90 mm.
+    struct Shaping(f64);
+
+    impl ErrorType for Shaping {
+        type Error = std::convert::Infallible;
+    }
+
+    impl Gripper for Shaping {
+        fn open(&mut self) -> Result<(), Self::Error> {
+            self.0 = 90.0;
+            Ok(())
+        }
+        fn close(&mut self) -> Result<GripOutcome, Self::Error> {
+            Ok(GripOutcome::Empty)
+        }
+        fn open_to(&mut self, width_mm: f64) -> Result<Opening, Self::Error> {
+            self.0 = width_mm.clamp(5.0, 90.0);
+            Ok(Opening::Width { width_mm: self.0 })
+        }
+    }
+
+    fn open_lent<G: Gripper>(mut gripper: G, width_mm: f64) -> Result<Opening, G::Error> {
+        gripper.open_to(width_mm)
+    }
+
+    #[test]
+    fn a_gripper_that_cannot_pre_shape_opens_fully_and_says_so() {
+        let mut jaws = OpenClose { opens: 0 };
+        assert_eq!(jaws.open_to(30.0), Ok(Opening::Full));
+        assert_eq!(jaws.opens, 1);
+        // Through the blanket impls too.
+        assert_eq!(open_lent(&mut jaws, 30.0), Ok(Opening::Full));
+        assert_eq!(jaws.opens, 2);
+    }
+
+    #[test]
+    fn the_blanket_impls_forward_a_pre_shaping_open() {
+        let mut jaws = Shaping(0.0);
+        assert_eq!(
+            open_lent(&mut jaws, 40.0),
+            Ok(Opening::Width { width_mm: 40.0 })
+        );
+        assert_eq!(jaws.0, 40.0);
+        let mut boxed: Box<dyn Gripper<Error = std::convert::Infallible>> = Box::new(jaws);
+        assert_eq!(boxed.open_to(200.0), Ok(Opening::Width { width_mm: 90.0 }));
     }
 
     #[test]

@@ -10,7 +10,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
 use nalgebra::{Point3, Rotation3};
-use vgr_hal::{Arm, Camera, ErrorType, Frame, GripOutcome, Gripper};
+use vgr_hal::{Arm, Camera, ErrorType, Frame, GripOutcome, Gripper, Opening};
 use vgr_kinematics::{PinholeCamera, SideCamera, WorldPose};
 
 use crate::config::{Faults, SimConfig};
@@ -430,6 +430,21 @@ impl Gripper for SimGripper {
         let report = w.close_jaws();
         w.last_grasp = Some(report);
         Ok(report.outcome)
+    }
+
+    /// The simulated jaws pre-shape to any width in
+    /// `gripper.min_opening..=max_opening`.
+    fn open_to(&mut self, width_mm: f64) -> Result<Opening, SimError> {
+        if !width_mm.is_finite() {
+            return Err(SimError::NotFinite {
+                name: "gripper opening",
+                value: width_mm,
+            });
+        }
+        let mut w = lock(&self.world);
+        w.time += w.cfg.gripper.actuation_time_s;
+        let width_mm = w.open_jaws_to(width_mm);
+        Ok(Opening::Width { width_mm })
     }
 }
 

@@ -3,7 +3,8 @@
 //! The jaws close symmetrically along the tool's x axis (the grasp axis)
 //! through the tool point. The model, in order:
 //!
-//! 1. **Collision.** If, at the current opening, a finger's footprint
+//! 1. **Collision.** If, at the current opening (full, or what
+//!    [`vgr_hal::Gripper::open_to`] pre-shaped), a finger's footprint
 //!    (`finger_depth` along the axis × `finger_width` across it) overlaps a
 //!    part whose top is above the fingertips, the finger came down on the
 //!    part; if the body's footprint (the fully open jaws plus a finger depth
@@ -195,7 +196,14 @@ impl World {
 
     /// Opens the jaws fully; a held part drops at its current (x, y).
     pub(crate) fn open_jaws(&mut self) {
-        self.opening = self.cfg.gripper.max_opening;
+        self.open_jaws_to(self.cfg.gripper.max_opening);
+    }
+
+    /// Opens the jaws to `width` (mm, within the gripper's range; finite);
+    /// a held part drops at its current (x, y). Returns the opening.
+    pub(crate) fn open_jaws_to(&mut self, width: f64) -> f64 {
+        let g = &self.cfg.gripper;
+        self.opening = width.clamp(g.min_opening, g.max_opening);
         if let Some((id, grip)) = self.grip.take() {
             let (pose, _) = self.held_pose(&grip);
             let location = self.landing(pose.x, pose.y);
@@ -205,5 +213,6 @@ impl World {
                 s.location = location;
             }
         }
+        self.opening
     }
 }

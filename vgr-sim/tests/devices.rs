@@ -7,7 +7,7 @@ mod common;
 
 use std::f64::consts::FRAC_PI_2;
 
-use vgr_hal::{Arm, Camera, Error as _, ErrorKind, GripOutcome, Gripper, WorldPose};
+use vgr_hal::{Arm, Camera, Error as _, ErrorKind, GripOutcome, Gripper, Opening, WorldPose};
 use vgr_sim::{
     CameraFaults, Faults, GraspReason, LibraryPart, Nudge, Occlusion, Outline, Part, PartClass,
     PartLocation, PartPose, SimCell, SimConfig, SimError,
@@ -212,6 +212,61 @@ fn fingers_coming_down_on_the_part_are_a_collision_and_nothing_is_held() {
         GripOutcome::Holding { width_mm } => assert!((width_mm - 18.0).abs() < 1e-9),
         other => panic!("{other:?}: {:?}", cell.last_grasp()),
     }
+}
+
+#[test]
+fn jaws_pre_shaped_narrower_come_down_clear_of_a_neighbour_the_open_ones_land_on() {
+    // Two 40 mm blocks 15 mm apart along x: with the jaws fully open (90 mm)
+    // a finger spans 45..55 mm from the tool point, on the neighbour
+    // (35..75 mm); pre-shaped to 46 mm it spans 23..33 mm, in the gap.
+    let place = || {
+        let cell = ideal();
+        let block = || LibraryPart::SquareBlock.part();
+        let id = cell
+            .place_part(block(), PartPose::new(0.0, 0.0, 0.0))
+            .unwrap();
+        let neighbour = cell
+            .place_part(block(), PartPose::new(55.0, 0.0, 0.0))
+            .unwrap();
+        cell.arm()
+            .move_to(WorldPose::new(0.0, 0.0, 3.0, 0.0))
+            .unwrap();
+        (cell, id, neighbour)
+    };
+    let (cell, _, neighbour) = place();
+    assert_eq!(cell.gripper().close().unwrap(), GripOutcome::Empty);
+    assert_eq!(
+        cell.last_grasp().unwrap().reason,
+        GraspReason::FingerCollision { part: neighbour }
+    );
+    let (cell, id, _) = place();
+    let mut gripper = cell.gripper();
+    assert_eq!(
+        gripper.open_to(46.0).unwrap(),
+        Opening::Width { width_mm: 46.0 }
+    );
+    assert!((cell.gripper_opening() - 46.0).abs() < 1e-12);
+    match gripper.close().unwrap() {
+        GripOutcome::Holding { width_mm } => assert!((width_mm - 40.0).abs() < 1e-9),
+        other => panic!("{other:?}: {:?}", cell.last_grasp()),
+    }
+    assert_eq!(cell.held_part().map(|p| p.id), Some(id));
+    // Opening to a width lets go, like open(); widths outside the range
+    // clamp to it, and a width that is not finite is refused.
+    assert_eq!(
+        gripper.open_to(500.0).unwrap(),
+        Opening::Width { width_mm: 90.0 }
+    );
+    assert!(cell.held_part().is_none());
+    assert_eq!(
+        gripper.open_to(0.0).unwrap(),
+        Opening::Width { width_mm: 5.0 }
+    );
+    assert!(matches!(
+        gripper.open_to(f64::NAN),
+        Err(SimError::NotFinite { .. })
+    ));
+    assert!((cell.gripper_opening() - 5.0).abs() < 1e-12);
 }
 
 #[test]

@@ -245,7 +245,10 @@ fn check_cycle(
                 (PartLocation::Bin(name), fate) => fate.bin().is_some_and(|g| bin_name(g) == name),
                 (PartLocation::Held, fate) => fate == PartFate::StillHeld,
                 (PartLocation::Table | PartLocation::Gone, PartFate::NotPicked) => true,
-                (PartLocation::Table | PartLocation::Floor, PartFate::DroppedAt { .. }) => true,
+                (
+                    PartLocation::Table | PartLocation::Floor,
+                    PartFate::DroppedAt { .. } | PartFate::SetDown { .. },
+                ) => true,
                 (_, PartFate::DroppedSomewhere) => true,
                 _ => false,
             };

@@ -81,12 +81,15 @@ fn without_the_pose_a_tracking_estimate_is_an_error() {
 }
 
 /// A view in which the part merges with a touching neighbour (one blob,
-/// much larger than the part) is not taken for the part: the state is the
-/// track's position projected into the view, not the blob's centroid, and
-/// the next view of the part alone is measured again.
+/// much larger than the part) is not taken for the part. A block pressed
+/// along its side has no neck at the default core level, but splits off at
+/// a higher one: the state is the part's own piece. A second disc that
+/// overlaps it by two thirds splits at no level: the state is the track's
+/// position projected into the view, not the blob's centroid. The next
+/// view of the part alone is measured again.
 #[test]
 fn a_view_where_the_part_merges_with_a_neighbour_keeps_to_the_track() {
-    use vgr::cell::positioning::StateEstimator;
+    use vgr::cell::positioning::{Sighting, StateEstimator};
     let sim = SimCell::new(SimConfig::default(), 6).expect("default sim");
     // A real side-camera frame (a cup under the tool) for the gap.
     sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))
@@ -94,17 +97,18 @@ fn a_view_where_the_part_merges_with_a_neighbour_keeps_to_the_track() {
     let pose = WorldPose::new(0.0, 0.0, CUP_HEIGHT + 170.0, 0.0);
     sim.arm().move_to(pose).expect("reachable");
     let side = sim.side_camera().capture().expect("a frame").image;
-    // Drawn eye frames: the part, a disc at (300, 240); then the part with a
-    // block pressed along its side (no neck between them: one blob).
-    let draw = |block: bool| {
+    // Drawn eye frames: the part, a disc at (300, 240), alone or with a
+    // neighbour.
+    let draw = |neighbour: &dyn Fn(f64, f64) -> bool| {
         image::GrayImage::from_fn(640, 480, |x, y| {
             let (x, y) = (f64::from(x), f64::from(y));
             let disc = (x - 300.0).hypot(y - 240.0) <= 60.0;
-            let slab = block && (330.0..460.0).contains(&x) && (170.0..310.0).contains(&y);
-            image::Luma([if disc || slab { 210 } else { 60 }])
+            image::Luma([if disc || neighbour(x, y) { 210 } else { 60 }])
         })
     };
-    let (alone, merged) = (draw(false), draw(true));
+    let alone = draw(&|_, _| false);
+    let block = draw(&|x, y| (330.0..460.0).contains(&x) && (170.0..310.0).contains(&y));
+    let overlapping = draw(&|x, y| (x - 340.0).hypot(y - 240.0) <= 60.0);
     let camera = PinholeCamera::default();
     let probe = TrackingEstimator::new([0.0, 0.0], camera);
     let at = probe.locate(&pose, (300.0, 240.0)).expect("in front");
@@ -114,24 +118,54 @@ fn a_view_where_the_part_merges_with_a_neighbour_keeps_to_the_track() {
         (first.u - 300.0).abs() < 0.5 && (first.v - 240.0).abs() < 0.5,
         "{first:?}"
     );
-    let parts = find_parts(&merged, &tracker.parts).expect("valid");
-    assert_eq!(parts.len(), 1, "one blob");
-    let blob = parts[0].blob.centroid;
-    assert!(
-        blob.0 > 330.0,
-        "the merged blob's centroid is off the part: {blob:?}"
-    );
-    let ratio = tracker
-        .area_ratio_of(&parts[0], &pose)
-        .expect("seen alone before");
-    assert!(!tracker.is_alone(ratio), "ratio {ratio}");
-    let held = tracker.estimate_at(&merged, &side, &pose).expect("a state");
-    assert!(
-        (held.u - 300.0).abs() < 0.5 && (held.v - 240.0).abs() < 0.5,
-        "{held:?}"
-    );
-    assert_eq!(held.theta, 0.0);
-    assert!((tracker.position()[0] - at[0]).abs() < 1e-9);
+    for merged in [&block, &overlapping] {
+        let parts = find_parts(merged, &tracker.parts).expect("valid");
+        assert_eq!(parts.len(), 1, "one blob");
+        let blob = parts[0].blob.centroid;
+        assert!(
+            blob.0 > 315.0,
+            "the merged blob's centroid is off the part: {blob:?}"
+        );
+        let ratio = tracker
+            .area_ratio_of(&parts[0], &pose)
+            .expect("seen alone before");
+        assert!(!tracker.is_alone(ratio), "ratio {ratio}");
+    }
+    // The block splits off at a higher core level: the part's own piece,
+    // within a few pixels of the disc (the cut runs along the contact).
+    let parts = find_parts(&block, &tracker.parts).expect("valid");
+    let Sighting::SplitOff { part, ratio } = tracker.sight(&parts, &pose).expect("valid") else {
+        panic!("the block does not split off");
+    };
+    assert!(ratio > 2.0, "{ratio}");
+    // Every pixel of the piece is the disc's, and most of the disc is in
+    // it: the block, the taller peak, floods over the contact into the disc
+    // by up to a fifth of it.
+    let inside = part
+        .mask
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p[0] != 0)
+        .all(|(x, y, _)| (f64::from(x) - 300.0).hypot(f64::from(y) - 240.0) <= 61.0);
+    assert!(inside, "the piece reaches out of the disc");
+    let area = part.blob.area as f64 / (std::f64::consts::PI * 60.0 * 60.0);
+    assert!(area > 0.75, "{area}");
+    // The overlapping disc splits at no level.
+    let parts = find_parts(&overlapping, &tracker.parts).expect("valid");
+    assert!(matches!(
+        tracker.sight(&parts, &pose).expect("valid"),
+        Sighting::NotAlone(_)
+    ));
+    // Neither frame moves the track: the state is the track's position,
+    // where the part was last seen alone.
+    for merged in [&block, &overlapping] {
+        let held = tracker.estimate_at(merged, &side, &pose).expect("a state");
+        assert!(
+            (held.u - 300.0).abs() < 0.5 && (held.v - 240.0).abs() < 0.5,
+            "{held:?}"
+        );
+        assert_eq!(held.theta, 0.0);
+        assert!((tracker.position()[0] - at[0]).abs() < 1e-9);
+    }
     let again = tracker.estimate_at(&alone, &side, &pose).expect("the part");
     assert!((again.u - 300.0).abs() < 0.5, "{again:?}");
 }

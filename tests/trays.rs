@@ -490,3 +490,87 @@ fn a_gripper_that_cannot_pre_shape_never_comes_down_wide_open_on_a_boxed_in_part
     );
     assert!(first.safe.is_safe());
 }
+
+/// Tray 10 of the 20-tray benchmark (`lay_out_tray` seed 17): a dented cup
+/// touches two oval cups, and each of those a crushed cup. Where the vision
+/// sees a part alone only once it is split off its neighbours, the part is
+/// set apart on a free spot (nothing within `SPOT_CLEARANCE_MM` of it, by the
+/// simulator's world), and graded and sorted into its class's bin once seen
+/// whole.
+#[test]
+fn a_part_seen_only_split_off_its_neighbours_is_set_apart_then_sorted_whole() {
+    /// The parts on the table as each cycle starts, from the simulator.
+    struct TableAtStart {
+        sim: SimCell,
+        cycles: Vec<Vec<vgr::sim::PartState>>,
+    }
+    impl vgr::cell::CycleObserver for TableAtStart {
+        fn cycle_started(&mut self, _: usize) {
+            self.cycles.push(self.sim.parts_on_table());
+        }
+        fn frame(&mut self, _: vgr::cell::FrameKind<'_>, _: &image::GrayImage) {}
+    }
+    let sim = SimCell::new(SimConfig::default(), 27).expect("default sim");
+    let tray = vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 17).expect("fits");
+    let clock = sim.clone();
+    let mut cell =
+        vgr::cell::SortingCell::new(CellConfig::default(), tray_devices(&sim), calibration())
+            .expect("valid")
+            .with_clock(move || clock.time().as_secs_f64());
+    let mut table = TableAtStart {
+        sim: sim.clone(),
+        cycles: Vec::new(),
+    };
+    let record = cell.clear_table_observed(&mut table);
+    let gripper = cell.into_devices().gripper;
+    let (collisions, grasps) = (gripper.neighbour_collisions, gripper.reports);
+    assert_eq!(collisions, 0);
+    let mut closes = 0;
+    let mut set_apart = 0;
+    for (cycle, table) in record.cycles.iter().zip(&table.cycles) {
+        closes += cycle.attempts.len();
+        let vgr::cell::CycleOutcome::SetApart { at } = cycle.outcome else {
+            continue;
+        };
+        set_apart += 1;
+        assert!(cycle.grade.is_none(), "graded on a split outline");
+        let id = grasps[closes - 1].part.expect("held a part");
+        // Where it was set down, no part on the table lay near.
+        for p in table.iter().filter(|p| p.id != id) {
+            let d = (p.pose.x - at[0]).hypot(p.pose.y - at[1]);
+            assert!(
+                d >= 90.0,
+                "set down {d:.0} mm from the {} at {at:?}",
+                p.part.name()
+            );
+        }
+        let part = sim.part(id).expect("placed");
+        let bin = if part.part.class() == vgr::sim::PartClass::IntactCup {
+            "accept"
+        } else {
+            "reject"
+        };
+        assert_eq!(
+            part.location,
+            PartLocation::Bin(bin.into()),
+            "{}",
+            part.part.name()
+        );
+    }
+    assert!(
+        set_apart > 0,
+        "no part was set apart: {:?}",
+        record
+            .cycles
+            .iter()
+            .map(|c| c.outcome.label())
+            .collect::<Vec<_>>()
+    );
+    for p in &tray.parts {
+        let s = sim.part(p.id).expect("placed");
+        if let PartLocation::Bin(bin) = &s.location {
+            let accept = s.part.class() == vgr::sim::PartClass::IntactCup;
+            assert_eq!(bin == "accept", accept, "{} in {bin}", s.part.name());
+        }
+    }
+}

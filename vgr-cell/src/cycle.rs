@@ -118,9 +118,20 @@ where
             let pose = self.arm_pose()?;
             (pose, self.observe_and_plan(pose, false)?)
         };
+        // A part seen alone only split off its neighbours is not graded by
+        // that outline: it is set apart, to be graded once seen whole.
+        let set_apart = match planned.split_off {
+            Some(area_ratio) => match self.free_spot(observe_pose)? {
+                Some(spot) => Some(spot),
+                None => return Err(CycleOutcome::NotAlone { area_ratio }),
+            },
+            None => None,
+        };
         let grade = classify(planned.compactness, &self.config.classifier);
-        self.record.compactness = Some(planned.compactness);
-        self.record.grade = Some(grade);
+        if set_apart.is_none() {
+            self.record.compactness = Some(planned.compactness);
+            self.record.grade = Some(grade);
+        }
 
         self.stage = Stage::Grasping;
         let attempts = self.config.retries.grasp_attempts as usize;
@@ -191,6 +202,14 @@ where
         }
 
         self.stage = Stage::Placing;
+        if let Some(at) = set_apart {
+            let grasp = tried
+                .last()
+                .copied()
+                .ok_or(CycleOutcome::GraspFailed { attempts: 0 })?;
+            self.set_down(at, &grasp)?;
+            return Err(CycleOutcome::SetApart { at });
+        }
         self.place(grade)?;
         Ok(grade)
     }
@@ -613,7 +632,7 @@ where
     /// [`GraspPose::opening_mm`], or fully. A gripper that opens wider than
     /// asked (it cannot pre-shape) ends the cycle
     /// [`CycleOutcome::CannotPreshape`].
-    fn open_for(&mut self, pose: &GraspPose) -> Result<(), CycleOutcome> {
+    pub(crate) fn open_for(&mut self, pose: &GraspPose) -> Result<(), CycleOutcome> {
         let Some(asked_mm) = pose.opening_mm else {
             return self.open_gripper();
         };

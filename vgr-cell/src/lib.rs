@@ -72,6 +72,7 @@ mod record;
 #[cfg(feature = "mcap")]
 pub mod recording;
 mod search;
+mod set_apart;
 mod tray;
 mod tray_cycle;
 mod tray_state;

@@ -10,7 +10,7 @@ use vgr_vision::{
     label_blobs, measure_side_gap,
 };
 
-use crate::positioning::TrackingEstimator;
+use crate::positioning::{Sighting, TrackingEstimator};
 
 use crate::config::{CellConfig, VisionConfig};
 use crate::error::Error;
@@ -129,6 +129,10 @@ pub(crate) struct Planned {
     /// Whether the plan is for pre-shaped jaws (each grasp's
     /// [`vgr_grasp::Grasp::opening`]), not fully open ones.
     pub(crate) pre_shape: bool,
+    /// On a tray, the part was seen alone only split off touching parts
+    /// ([`Sighting::SplitOff`]): its outline is good for a grasp but not
+    /// for its grade. The value is the whole piece's area over the part's.
+    pub(crate) split_off: Option<f64>,
 }
 
 /// Measures the part at `pose` and plans a grasp on it.
@@ -150,6 +154,7 @@ pub(crate) fn observe_and_plan(
     tray: Option<TrayView<'_>>,
 ) -> Result<Observed, Error> {
     let tracker = tray.map(|t| t.tracker);
+    let mut split_off = None;
     let (part_mask, neighbours) = match tracker {
         None => match find_target(eye, &config.vision.target) {
             Ok(t) => (t.mask(eye)?, None),
@@ -158,14 +163,16 @@ pub(crate) fn observe_and_plan(
         },
         Some(tracker) => {
             let parts = find_parts(eye, &parts_config(&config.vision))?;
-            let Some(part) = tracker.nearest(&parts, pose)? else {
-                return Ok(Observed::NotSeen);
+            let sighting = tracker.sight(&parts, pose)?;
+            let part = match &sighting {
+                Sighting::Alone(part) => *part,
+                Sighting::SplitOff { part, ratio } => {
+                    split_off = Some(*ratio);
+                    part
+                }
+                Sighting::NotAlone(ratio) => return Ok(Observed::NotAlone(*ratio)),
+                Sighting::NotSeen => return Ok(Observed::NotSeen),
             };
-            if let Some(ratio) = tracker.area_ratio_of(part, pose)
-                && !tracker.is_alone(ratio)
-            {
-                return Ok(Observed::NotAlone(ratio));
-            }
             let tops = tray.map_or(&[][..], |t| t.neighbour_tops);
             let neighbours = Neighbours::new(eye, &config.vision, part, &parts, tops);
             (part.mask.clone(), Some(neighbours))
@@ -244,6 +251,7 @@ pub(crate) fn observe_and_plan(
         gripper,
         plan,
         pre_shape,
+        split_off,
     })))
 }
 

@@ -71,6 +71,12 @@ pub enum Station {
     ReleaseHeight,
     /// Up from the bin after the release.
     LiftFromBin,
+    /// Over the free spot a part is set down at, at the carry height.
+    OverFreeSpot,
+    /// Down to the free spot, the part's underside at the table.
+    SetDownHeight,
+    /// Up from the free spot after setting the part down.
+    LiftFromFreeSpot,
 }
 
 impl std::fmt::Display for Station {
@@ -86,6 +92,9 @@ impl std::fmt::Display for Station {
             Station::OverBin => "over the bin",
             Station::ReleaseHeight => "release height",
             Station::LiftFromBin => "lift from the bin",
+            Station::OverFreeSpot => "over the free spot",
+            Station::SetDownHeight => "set-down height",
+            Station::LiftFromFreeSpot => "lift from the free spot",
         })
     }
 }
@@ -194,6 +203,14 @@ pub enum CycleOutcome {
         /// The opening the gripper reported, mm (`None`: fully).
         opened_mm: Option<f64>,
     },
+    /// On a tray, the part was seen alone only split off touching parts,
+    /// so its outline there could not grade it: it was grasped and set
+    /// down alone on a free spot of the table, to be graded and sorted
+    /// once it is seen whole.
+    SetApart {
+        /// Where it was set down, world mm.
+        at: [f64; 2],
+    },
     /// Every grasp attempt closed on nothing.
     GraspFailed {
         /// How many were tried.
@@ -266,6 +283,7 @@ impl CycleOutcome {
             CycleOutcome::PositioningFailed { .. } => "positioning-failed".into(),
             CycleOutcome::NoGrasp { .. } => "no-grasp".into(),
             CycleOutcome::CannotPreshape { .. } => "cannot-preshape".into(),
+            CycleOutcome::SetApart { .. } => "set-apart".into(),
             CycleOutcome::GraspFailed { .. } => "grasp-failed".into(),
             CycleOutcome::Unreachable { .. } => "unreachable".into(),
             CycleOutcome::HardwareFault { cause, .. } => match cause.hardware_kind() {
@@ -294,6 +312,11 @@ impl std::fmt::Display for CycleOutcome {
             ),
             CycleOutcome::PositioningFailed { cause } => write!(f, "positioning failed: {cause}"),
             CycleOutcome::NoGrasp { cause } => write!(f, "no acceptable grasp: {cause}"),
+            CycleOutcome::SetApart { at } => write!(
+                f,
+                "set apart at ({:.0}, {:.0}) mm: seen only split off touching parts, it is graded once seen whole",
+                at[0], at[1]
+            ),
             CycleOutcome::CannotPreshape {
                 asked_mm,
                 opened_mm,
@@ -450,6 +473,12 @@ pub enum PartFate {
         /// The tool's pose when the gripper opened.
         pose: WorldPose,
     },
+    /// Set down on a free spot of the table, on purpose
+    /// ([`CycleOutcome::SetApart`]).
+    SetDown {
+        /// The tool's pose when the gripper opened.
+        pose: WorldPose,
+    },
     /// Let go by the recovery while the arm did not report its pose.
     DroppedSomewhere,
     /// Still in the gripper: it did not acknowledge opening.
@@ -458,14 +487,15 @@ pub enum PartFate {
 
 impl PartFate {
     /// A short label for tables: `not-picked`, `placed:accept`,
-    /// `dropped-in-bin:reject`, `dropped-at`, `dropped-somewhere`,
-    /// `still-held`.
+    /// `dropped-in-bin:reject`, `dropped-at`, `set-down`,
+    /// `dropped-somewhere`, `still-held`.
     pub fn label(&self) -> String {
         match self {
             PartFate::NotPicked => "not-picked".into(),
             PartFate::Placed { bin } => format!("placed:{bin}"),
             PartFate::DroppedInBin { bin, .. } => format!("dropped-in-bin:{bin}"),
             PartFate::DroppedAt { .. } => "dropped-at".into(),
+            PartFate::SetDown { .. } => "set-down".into(),
             PartFate::DroppedSomewhere => "dropped-somewhere".into(),
             PartFate::StillHeld => "still-held".into(),
         }
@@ -492,6 +522,11 @@ impl std::fmt::Display for PartFate {
                 f,
                 "released in recovery at ({:.1}, {:.1}, {:.1}) mm, over no bin",
                 pose.x, pose.y, pose.z
+            ),
+            PartFate::SetDown { pose } => write!(
+                f,
+                "set down on a free spot at ({:.1}, {:.1}) mm",
+                pose.x, pose.y
             ),
             PartFate::DroppedSomewhere => f.write_str("released in recovery, arm pose unknown"),
             PartFate::StillHeld => f.write_str("still in the gripper"),

@@ -131,8 +131,15 @@ where
                 None => (None, Vec::new(), Vec::new()),
             };
             on_table = seen;
-            if let (CycleOutcome::Sorted { .. }, Some(at)) = (&record.outcome, chosen) {
+            let moved = matches!(
+                record.outcome,
+                CycleOutcome::Sorted { .. } | CycleOutcome::SetApart { .. }
+            );
+            if let (true, Some(at)) = (moved, chosen) {
                 on_table.retain(|p| !same_part(p, &at));
+            }
+            if let CycleOutcome::SetApart { at } = record.outcome {
+                on_table.push(at);
             }
             for m in seen_merged {
                 add_part(&mut merged, m);
@@ -144,7 +151,7 @@ where
                     end = TrayEnd::Cleared;
                     break;
                 }
-                (CycleOutcome::Sorted { .. }, _) => {
+                (CycleOutcome::Sorted { .. } | CycleOutcome::SetApart { .. }, _) => {
                     // The table changed: a part given up on because its
                     // neighbours were in the way may be reachable now.
                     exclude.clear();

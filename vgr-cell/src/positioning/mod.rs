@@ -13,5 +13,7 @@
 mod estimate;
 mod run;
 
-pub use estimate::{StateEstimator, TrackingEstimator, VisionEstimator};
+pub use estimate::{
+    SPLIT_CORE_LEVELS, Sighting, StateEstimator, TrackingEstimator, VisionEstimator,
+};
 pub use run::{CycleTime, FrameView, Positioner, PositioningRun, RunObserver};

@@ -499,35 +499,13 @@ fn a_gripper_that_cannot_pre_shape_never_comes_down_wide_open_on_a_boxed_in_part
 /// whole.
 #[test]
 fn a_part_seen_only_split_off_its_neighbours_is_set_apart_then_sorted_whole() {
-    /// The parts on the table as each cycle starts, from the simulator.
-    struct TableAtStart {
-        sim: SimCell,
-        cycles: Vec<Vec<vgr::sim::PartState>>,
-    }
-    impl vgr::cell::CycleObserver for TableAtStart {
-        fn cycle_started(&mut self, _: usize) {
-            self.cycles.push(self.sim.parts_on_table());
-        }
-        fn frame(&mut self, _: vgr::cell::FrameKind<'_>, _: &image::GrayImage) {}
-    }
     let sim = SimCell::new(SimConfig::default(), 27).expect("default sim");
     let tray = vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 17).expect("fits");
-    let clock = sim.clone();
-    let mut cell =
-        vgr::cell::SortingCell::new(CellConfig::default(), tray_devices(&sim), calibration())
-            .expect("valid")
-            .with_clock(move || clock.time().as_secs_f64());
-    let mut table = TableAtStart {
-        sim: sim.clone(),
-        cycles: Vec::new(),
-    };
-    let record = cell.clear_table_observed(&mut table);
-    let gripper = cell.into_devices().gripper;
-    let (collisions, grasps) = (gripper.neighbour_collisions, gripper.reports);
+    let (record, table, collisions, grasps) = clear_watching_the_table(&sim);
     assert_eq!(collisions, 0);
     let mut closes = 0;
     let mut set_apart = 0;
-    for (cycle, table) in record.cycles.iter().zip(&table.cycles) {
+    for (cycle, table) in record.cycles.iter().zip(&table) {
         closes += cycle.attempts.len();
         let vgr::cell::CycleOutcome::SetApart { at } = cycle.outcome else {
             continue;
@@ -573,4 +551,88 @@ fn a_part_seen_only_split_off_its_neighbours_is_set_apart_then_sorted_whole() {
             assert_eq!(bin == "accept", accept, "{} in {bin}", s.part.name());
         }
     }
+}
+
+/// The parts on the table as each cycle starts, from the simulator.
+struct TableAtStart {
+    sim: SimCell,
+    cycles: Vec<Vec<vgr::sim::PartState>>,
+}
+
+impl vgr::cell::CycleObserver for TableAtStart {
+    fn cycle_started(&mut self, _: usize) {
+        self.cycles.push(self.sim.parts_on_table());
+    }
+    fn frame(&mut self, _: vgr::cell::FrameKind<'_>, _: &image::GrayImage) {}
+}
+
+/// [`clear`] with the default configuration, and the simulator's table at
+/// the start of each cycle.
+fn clear_watching_the_table(
+    sim: &SimCell,
+) -> (
+    vgr::cell::TrayRecord,
+    Vec<Vec<vgr::sim::PartState>>,
+    usize,
+    Vec<vgr::sim::GraspReport>,
+) {
+    let clock = sim.clone();
+    let mut cell =
+        vgr::cell::SortingCell::new(CellConfig::default(), tray_devices(sim), calibration())
+            .expect("valid")
+            .with_clock(move || clock.time().as_secs_f64());
+    let mut table = TableAtStart {
+        sim: sim.clone(),
+        cycles: Vec::new(),
+    };
+    let record = cell.clear_table_observed(&mut table);
+    let gripper = cell.into_devices().gripper;
+    (
+        record,
+        table.cycles,
+        gripper.neighbour_collisions,
+        gripper.reports,
+    )
+}
+
+/// Tray 6 of the 20-tray benchmark (`lay_out_tray` seed 13). The gripper's
+/// body reaches past the frame a grasp is planned on, so the tops of the
+/// parts the survey saw out of that frame, where the body could meet them,
+/// are measured from straight above: each within 5 mm of the simulator's
+/// height for the part there, tall cups and a low plug alike; and no
+/// finger or body meets a neighbour.
+#[test]
+fn the_tops_of_parts_out_of_the_planning_frame_are_measured_before_a_grasp_near_them() {
+    let sim = SimCell::new(SimConfig::default(), 28).expect("default sim");
+    vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 13).expect("fits");
+    let (record, table, collisions, _) = clear_watching_the_table(&sim);
+    assert_eq!(collisions, 0);
+    let mut measured = 0;
+    for (cycle, table) in record.cycles.iter().zip(&table) {
+        for event in &cycle.events {
+            let vgr::cell::Event::TopMeasured {
+                at,
+                top_mm: Some(top),
+            } = event
+            else {
+                continue;
+            };
+            let nearest = table
+                .iter()
+                .min_by(|a, b| {
+                    let d = |p: &vgr::sim::PartState| (p.pose.x - at[0]).hypot(p.pose.y - at[1]);
+                    d(a).total_cmp(&d(b))
+                })
+                .expect("a part on the table");
+            let height = nearest.part.height();
+            assert!(
+                (top - height).abs() < 5.0,
+                "measured {top:.1} mm for the {} ({height} mm) at {at:?}",
+                nearest.part.name()
+            );
+            measured += 1;
+        }
+    }
+    assert!(measured >= 3, "{measured} tops measured");
+    assert_eq!(record.sorted(), 8, "{:?}", record.left);
 }

@@ -348,18 +348,18 @@ where
         Ok(planned)
     }
 
-    /// The best ranked grasp that is not (near) one already tried, with the
-    /// arm pose that executes it.
-    fn choose_grasp(
+    /// The arm pose that executes each ranked grasp the cell may take (in
+    /// force closure, unless `grasping.require_force_closure` is off), in
+    /// rank order.
+    fn executable(
         &self,
         planned: &Planned,
-        tried: &[GraspPose],
-    ) -> Result<Option<(vgr_grasp::Grasp, GraspPose)>, CycleOutcome> {
+    ) -> Result<Vec<(vgr_grasp::Grasp, GraspPose)>, CycleOutcome> {
         let c = self.config;
         let obs = &planned.measurement;
         let grasp_z = (obs.part_top_mm - obs.grasp_depth_mm).max(c.motion.min_tool_z_mm);
         let closure = c.grasping.require_force_closure;
-        let mut unreachable = None;
+        let mut poses = Vec::new();
         for grasp in planned
             .plan
             .ranked
@@ -385,15 +385,44 @@ where
             let (sin, cos) = obs.pose.theta.sin_cos();
             pose.pose.x += cos * cx - sin * cy;
             pose.pose.y += sin * cx + cos * cy;
-            let same = tried.iter().any(|t| {
-                let d = ((t.center[0] - pose.center[0]).powi(2)
-                    + (t.center[1] - pose.center[1]).powi(2))
-                .sqrt();
-                let da =
-                    nearest_equivalent(t.axis_angle - pose.axis_angle, 0.0, std::f64::consts::PI);
-                d < SAME_GRASP_MM && da.abs() < SAME_GRASP_RAD
-            });
-            if same {
+            poses.push((*grasp, pose));
+        }
+        Ok(poses)
+    }
+
+    /// The best ranked grasp that is not (near) one already tried, and on
+    /// a tray keeps clear of the parts out of the planning frame, with the
+    /// arm pose that executes it. On a tray, the tops of those parts that
+    /// could be in the way are measured first.
+    fn choose_grasp(
+        &mut self,
+        planned: &Planned,
+        tried: &[GraspPose],
+    ) -> Result<Option<(vgr_grasp::Grasp, GraspPose)>, CycleOutcome> {
+        let c = self.config;
+        let view = planned.measurement.pose;
+        let fresh: Vec<(vgr_grasp::Grasp, GraspPose)> = self
+            .executable(planned)?
+            .into_iter()
+            .filter(|(_, pose)| {
+                !tried.iter().any(|t| {
+                    let d = (t.center[0] - pose.center[0]).hypot(t.center[1] - pose.center[1]);
+                    let da = nearest_equivalent(
+                        t.axis_angle - pose.axis_angle,
+                        0.0,
+                        std::f64::consts::PI,
+                    );
+                    d < SAME_GRASP_MM && da.abs() < SAME_GRASP_RAD
+                })
+            })
+            .collect();
+        if self.tray.is_some() {
+            let poses: Vec<GraspPose> = fresh.iter().map(|(_, p)| *p).collect();
+            self.measure_tops_out_of_view(view, &poses)?;
+        }
+        let mut unreachable = None;
+        for (grasp, pose) in fresh {
+            if !self.clear_of_parts_out_of_view(&pose, &view) {
                 continue;
             }
             // A grasp the arm cannot reach (near the envelope's edge, or at
@@ -401,7 +430,7 @@ where
             // none is left on the first attempt, the first such pose is the
             // cycle's outcome (on a retry: no other grasp).
             let out_of_reach = [
-                (Station::GraspApproach, pose.approach(obs.pose.z)),
+                (Station::GraspApproach, pose.approach(view.z)),
                 (Station::GraspPose, pose.pose),
             ]
             .into_iter()
@@ -410,7 +439,7 @@ where
                 Some(first) => {
                     unreachable.get_or_insert(first);
                 }
-                None => return Ok(Some((*grasp, pose))),
+                None => return Ok(Some((grasp, pose))),
             }
         }
         match unreachable {

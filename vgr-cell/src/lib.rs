@@ -65,6 +65,7 @@ pub mod draw;
 mod error;
 mod geometry;
 mod observer;
+mod out_of_view;
 mod perception;
 mod position;
 pub mod positioning;

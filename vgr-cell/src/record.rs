@@ -384,6 +384,15 @@ pub enum Event {
         /// Why.
         cause: VisionError,
     },
+    /// On a tray, the top of a part out of the planning frame that the
+    /// gripper's body could meet was measured from straight above it.
+    TopMeasured {
+        /// The part, world mm (as the survey located it).
+        at: [f64; 2],
+        /// Its top, mm; `None` when it was not seen alone in both frames
+        /// (the tallest part's height is then assumed).
+        top_mm: Option<f64>,
+    },
     /// Something went wrong while making the cell safe after the cycle.
     RecoveryProblem {
         /// The device's error.

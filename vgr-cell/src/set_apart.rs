@@ -17,6 +17,7 @@ use vgr_kinematics::WorldPose;
 use crate::config::CellConfig;
 use crate::cycle::Cycle;
 use crate::geometry::GraspPose;
+use crate::out_of_view::camera_over;
 use crate::perception;
 use crate::record::{CycleOutcome, PartFate, Station};
 
@@ -102,21 +103,9 @@ where
         let c = self.config;
         let spots = proposed_spots(from, &tray.seen, c);
         let z = c.motion.home.z;
-        let (sin, cos) = back.theta.sin_cos();
-        let [ox, oy, _] = c.eye_camera.mount.offset;
         let looks = spots
             .into_iter()
-            .map(|s| {
-                // The tool where the camera, `offset` along the tool's x
-                // and y, stands over the spot.
-                let tool = WorldPose::new(
-                    s[0] - (cos * ox - sin * oy),
-                    s[1] - (sin * ox + cos * oy),
-                    z,
-                    back.theta,
-                );
-                (s, tool)
-            })
+            .map(|s| (s, camera_over(c, s, z, back.theta)))
             .filter(|(_, tool)| c.envelope.contains(tool))
             .take(SPOT_LOOKS);
         let mut found = None;

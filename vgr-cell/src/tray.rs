@@ -124,6 +124,7 @@ where
                 part_top_mm: None,
                 neighbour_tops: Vec::new(),
                 seen: Vec::new(),
+                surveyed: Vec::new(),
             };
             let (record, tray) = self.run_cycle(observer, Some(tray));
             let (chosen, seen_merged, seen) = match tray {

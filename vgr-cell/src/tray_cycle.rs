@@ -13,6 +13,7 @@ use crate::geometry::Pixel;
 use crate::perception::{self, Planned};
 use crate::positioning::TrackingEstimator;
 use crate::record::{CycleOutcome, Station};
+use crate::tray_state::SeenPart;
 
 /// How far the tray cycle lifts the eye camera to measure a part's height
 /// from its change of scale, mm.
@@ -66,8 +67,21 @@ where
             .map(|t| t.exclude.clone())
             .unwrap_or_default();
         let near_excluded = |at: &[f64; 2]| exclude.iter().any(|e| same_part(e, at));
+        let reaches: Vec<f64> = parts
+            .iter()
+            .map(|p| crate::out_of_view::reach_mm(&tracker, pose, p))
+            .collect::<Result<_, _>>()
+            .map_err(|e| self.vision_fault(e.into()))?;
         if let Some(tray) = &mut self.tray {
-            for (p, &at) in parts.iter().zip(&located) {
+            for ((p, &at), &reach) in parts.iter().zip(&located).zip(&reaches) {
+                if !tray.seen.iter().any(|s| same_part(s, &at)) {
+                    tray.surveyed.push(SeenPart {
+                        at,
+                        reach_mm: reach,
+                        top_mm: None,
+                        looked: false,
+                    });
+                }
                 add_part(&mut tray.seen, at);
                 if p.merged {
                     add_part(&mut tray.merged, at);
@@ -337,7 +351,7 @@ fn reaches(part: &FoundPart, centre: Pixel) -> Vec<f64> {
 /// one of `area_high` px at `z1`: `√A ∝ 1/(Z − h)`, so with
 /// `r = √(A₀/A₁)`, `h = (Z₁ − r·Z₀)/(1 − r)`; `None` unless it lies
 /// between the table and 20 mm below the camera.
-fn top_from_areas(area_low: u64, area_high: u64, z0: f64, z1: f64) -> Option<f64> {
+pub(crate) fn top_from_areas(area_low: u64, area_high: u64, z0: f64, z1: f64) -> Option<f64> {
     let r = (area_low as f64 / area_high as f64).sqrt();
     let h = (z1 - r * z0) / (1.0 - r);
     (h.is_finite() && h >= 0.0 && h < z0 - 20.0).then_some(h)

@@ -26,4 +26,20 @@ pub(crate) struct TrayCycle {
     /// Every part (or blob of touching parts) the survey located, in any of
     /// its views, world mm.
     pub(crate) seen: Vec<[f64; 2]>,
+    /// The same parts with their reach, and their tops once measured (see
+    /// `out_of_view.rs`).
+    pub(crate) surveyed: Vec<SeenPart>,
+}
+
+/// A part the survey saw, as far as the cell knows it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SeenPart {
+    /// Where, world mm (on the tracker's plane).
+    pub(crate) at: [f64; 2],
+    /// How far it reaches from there, mm.
+    pub(crate) reach_mm: f64,
+    /// Its top's height, mm, once measured.
+    pub(crate) top_mm: Option<f64>,
+    /// The cell looked at it to measure its top (whether or not it could).
+    pub(crate) looked: bool,
 }

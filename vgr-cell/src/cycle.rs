@@ -184,6 +184,7 @@ where
                 cost: grasp.cost,
                 level: grasp.level,
                 pose,
+                opening_px: grasp.opening,
                 result,
             });
             if matches!(result, GripResult::Holding { .. }) {

@@ -134,7 +134,7 @@ impl SequenceFrames {
             grasp_frame: self.grasp.as_ref(),
             samples: &samples,
             chosen,
-            jaw_opening_px: record.gripper_px.map(|g| g.max_opening),
+            jaw_opening_px: record.jaw_opening_px(),
             grade: match record.outcome {
                 CycleOutcome::Sorted { grade } => Some(grade),
                 _ => None,

@@ -425,6 +425,11 @@ pub struct GraspAttempt {
     pub level: u8,
     /// The arm pose that executed it.
     pub pose: GraspPose,
+    /// The jaw opening the plan came down with, px in the planning image
+    /// ([`vgr_grasp::Grasp::opening`]: the fully open jaws, or pre-shaped
+    /// ones); 0 in records made before it was kept.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub opening_px: f64,
     /// What the gripper said.
     pub result: GripResult,
 }
@@ -609,6 +614,17 @@ pub struct PartRecord {
 }
 
 impl PartRecord {
+    /// The jaw opening, px in the planning image, the last grasp attempt
+    /// came down with (pre-shaped or full); the planner gripper's full one
+    /// when no attempt keeps it.
+    pub fn jaw_opening_px(&self) -> Option<f64> {
+        self.attempts
+            .last()
+            .map(|a| a.opening_px)
+            .filter(|&o| o > 0.0)
+            .or(self.gripper_px.map(|g| g.max_opening))
+    }
+
     pub(crate) fn new(index: usize) -> Self {
         Self {
             index,

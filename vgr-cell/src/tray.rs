@@ -246,7 +246,7 @@ impl TrayFrames {
                     .attempts
                     .last()
                     .map(|a| (a.contacts[0], a.contacts[1])),
-                jaw_opening_px: cycle.gripper_px.map(|g| g.max_opening),
+                jaw_opening_px: cycle.jaw_opening_px(),
             });
         }
         compose_tray(title, &panels, 4, shrink)

@@ -11,13 +11,11 @@
 
 use vgr_hal::{Arm, Camera, Gripper};
 use vgr_kinematics::WorldPose;
-use vgr_vision::FoundPart;
 
 use crate::config::CellConfig;
 use crate::cycle::Cycle;
 use crate::geometry::GraspPose;
 use crate::perception;
-use crate::positioning::TrackingEstimator;
 use crate::record::{CycleOutcome, Event, Station};
 use crate::tray_cycle::{same_part, top_from_areas};
 use crate::tray_state::SeenPart;
@@ -25,32 +23,6 @@ use crate::tray_state::SeenPart;
 /// How far the camera rises between the two frames that measure a part's
 /// top, mm.
 const TOP_LIFT_MM: f64 = 50.0;
-
-/// How far `part` (found in a frame taken at `pose`) reaches from its
-/// centroid, mm on the tracker's plane: its farthest pixel's distance.
-pub(crate) fn reach_mm(
-    tracker: &TrackingEstimator,
-    pose: &WorldPose,
-    part: &FoundPart,
-) -> Result<f64, vgr_vision::VisionError> {
-    let (cx, cy) = part.blob.centroid;
-    let b = part.blob.bbox;
-    let mut far = (0.0, (cx, cy));
-    for y in b.top..=b.bottom {
-        for x in b.left..=b.right {
-            if part.mask.get_pixel_checked(x, y).is_some_and(|p| p[0] != 0) {
-                let (px, py) = (f64::from(x), f64::from(y));
-                let d = (px - cx).hypot(py - cy);
-                if d > far.0 {
-                    far = (d, (px, py));
-                }
-            }
-        }
-    }
-    let a = tracker.locate(pose, (cx, cy))?;
-    let f = tracker.locate(pose, far.1)?;
-    Ok((f[0] - a[0]).hypot(f[1] - a[1]))
-}
 
 /// The tool pose, at height `z` and heading `theta`, that puts the eye
 /// camera's optical centre straight above `at` (world mm).

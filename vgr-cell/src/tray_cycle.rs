@@ -69,7 +69,7 @@ where
         let near_excluded = |at: &[f64; 2]| exclude.iter().any(|e| same_part(e, at));
         let reaches: Vec<f64> = parts
             .iter()
-            .map(|p| crate::out_of_view::reach_mm(&tracker, pose, p))
+            .map(|p| reach_mm(&tracker, pose, p))
             .collect::<Result<_, _>>()
             .map_err(|e| self.vision_fault(e.into()))?;
         if let Some(tray) = &mut self.tray {
@@ -355,6 +355,32 @@ pub(crate) fn top_from_areas(area_low: u64, area_high: u64, z0: f64, z1: f64) ->
     let r = (area_low as f64 / area_high as f64).sqrt();
     let h = (z1 - r * z0) / (1.0 - r);
     (h.is_finite() && h >= 0.0 && h < z0 - 20.0).then_some(h)
+}
+
+/// How far `part` (found in a frame taken at `pose`) reaches from its
+/// centroid, mm on the tracker's plane: its farthest pixel's distance.
+fn reach_mm(
+    tracker: &TrackingEstimator,
+    pose: &WorldPose,
+    part: &FoundPart,
+) -> Result<f64, vgr_vision::VisionError> {
+    let (cx, cy) = part.blob.centroid;
+    let b = part.blob.bbox;
+    let mut far = (0.0, (cx, cy));
+    for y in b.top..=b.bottom {
+        for x in b.left..=b.right {
+            if part.mask.get_pixel_checked(x, y).is_some_and(|p| p[0] != 0) {
+                let (px, py) = (f64::from(x), f64::from(y));
+                let d = (px - cx).hypot(py - cy);
+                if d > far.0 {
+                    far = (d, (px, py));
+                }
+            }
+        }
+    }
+    let a = tracker.locate(pose, (cx, cy))?;
+    let f = tracker.locate(pose, far.1)?;
+    Ok((f[0] - a[0]).hypot(f[1] - a[1]))
 }
 
 /// Two sightings this near are the same part, mm (parts are at least their

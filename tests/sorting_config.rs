@@ -160,3 +160,24 @@ fn a_bin_opening_must_be_positive() {
     let message = CellConfig::from_toml_str(text).expect_err(text).to_string();
     assert!(message.contains("bins.accept.half_size_mm"), "{message}");
 }
+
+/// The pre-shaping clearance is refused at load when it is negative or not
+/// finite, naming the field; zero (the fingers' planning margin only) is
+/// taken.
+#[test]
+fn a_bad_approach_clearance_is_refused_at_load_naming_the_field() {
+    for value in ["-1.0", "nan", "inf"] {
+        let text = format!("[gripper]\napproach_clearance_mm = {value}\n");
+        let message = CellConfig::from_toml_str(&text)
+            .expect_err(&text)
+            .to_string();
+        assert!(
+            message.contains("gripper.approach_clearance_mm"),
+            "{value}: {message}"
+        );
+    }
+    let text = "[gripper]\napproach_clearance_mm = 0.0\npre_shape = false\n";
+    let config = CellConfig::from_toml_str(text).expect("valid");
+    assert_eq!(config.gripper.approach_clearance_mm, 0.0);
+    assert!(!config.gripper.pre_shape);
+}

@@ -169,3 +169,75 @@ fn a_view_where_the_part_merges_with_a_neighbour_keeps_to_the_track() {
     let again = tracker.estimate_at(&alone, &side, &pose).expect("the part");
     assert!((again.u - 300.0).abs() < 0.5, "{again:?}");
 }
+
+/// A side-camera frame with the gap of a cup under the tool, made once.
+fn side_frame() -> &'static image::GrayImage {
+    static SIDE: std::sync::OnceLock<image::GrayImage> = std::sync::OnceLock::new();
+    SIDE.get_or_init(|| {
+        let sim = SimCell::new(SimConfig::default(), 6).expect("default sim");
+        sim.place_part(LibraryPart::GoodCup.part(), PartPose::new(40.0, 0.0, 0.0))
+            .expect("on the table");
+        sim.arm()
+            .move_to(WorldPose::new(0.0, 0.0, CUP_HEIGHT + 170.0, 0.0))
+            .expect("reachable");
+        sim.side_camera().capture().expect("a frame").image
+    })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+    /// Whatever lies around the part, `sight` gives a typed answer; a piece
+    /// it takes for the part (alone or split off) lies within the gate of
+    /// the track and agrees with the part's area, and one it refuses
+    /// disagrees with it or is marked merged.
+    #[test]
+    fn sight_takes_any_neighbourhood(
+        shapes in proptest::collection::vec(
+            (0.0f64..640.0, 0.0f64..480.0, 5.0f64..120.0, 5.0f64..120.0, proptest::bool::ANY),
+            0..5,
+        ),
+    ) {
+        use vgr::cell::positioning::{Sighting, StateEstimator};
+        let pose = WorldPose::new(0.0, 0.0, CUP_HEIGHT + 170.0, 0.0);
+        let draw = |others: bool| {
+            image::GrayImage::from_fn(640, 480, |x, y| {
+                let (x, y) = (f64::from(x), f64::from(y));
+                let disc = (x - 300.0).hypot(y - 240.0) <= 60.0;
+                let other = others && shapes.iter().any(|&(cx, cy, a, b, round)| {
+                    if round {
+                        ((x - cx) / a).powi(2) + ((y - cy) / b).powi(2) <= 1.0
+                    } else {
+                        (x - cx).abs() <= a / 2.0 && (y - cy).abs() <= b / 2.0
+                    }
+                });
+                image::Luma([if disc || other { 210 } else { 60 }])
+            })
+        };
+        let camera = PinholeCamera::default();
+        let at = TrackingEstimator::new([0.0, 0.0], camera)
+            .locate(&pose, (300.0, 240.0))
+            .expect("in front");
+        let tracker = TrackingEstimator::new(at, camera);
+        tracker.estimate_at(&draw(false), side_frame(), &pose).expect("the part alone");
+        let frame = draw(true);
+        let parts = find_parts(&frame, &tracker.parts).expect("valid");
+        let part = match tracker.sight(&parts, &pose).expect("valid") {
+            Sighting::Alone(part) => Some(part.clone()),
+            Sighting::SplitOff { part, .. } => Some(part),
+            Sighting::NotAlone(ratio) => {
+                // Of the wrong area, or marked merged (less convex than a
+                // part) whatever its area.
+                proptest::prop_assert!(!tracker.is_alone(ratio) || parts.iter().any(|p| p.merged));
+                None
+            }
+            Sighting::NotSeen => None,
+        };
+        if let Some(part) = part {
+            let ratio = tracker.area_ratio_of(&part, &pose).expect("seen alone before");
+            proptest::prop_assert!(tracker.is_alone(ratio), "ratio {}", ratio);
+            let found = tracker.locate(&pose, part.blob.centroid).expect("in front");
+            proptest::prop_assert!((found[0] - at[0]).hypot(found[1] - at[1]) <= tracker.gate_mm);
+        }
+    }
+}

@@ -137,14 +137,17 @@ pub(crate) struct Planned {
 
 /// Measures the part at `pose` and plans a grasp on it.
 ///
-/// With `tray` (a tray's part), the part is the one its tracker follows
-/// (see [`TrackingEstimator`]), provided that piece is the part alone, and
-/// every neighbour that reaches above the fingertips (or the body's
-/// underside) is an obstacle the fingers (or the body) keep
-/// `tray.clearance_mm` away from; see [`Neighbours`]. When no
-/// grasp is clear at the configured depth, the plan is tried again at
-/// `tray.shallowest_grasp_mm`, which lifts fingers and body over more
-/// neighbours. The tray's measured top replaces the side camera's.
+/// With `tray` (a tray's part), the part is the one its tracker sights
+/// (see [`TrackingEstimator::sight`]): the piece alone, or split off the
+/// parts it touches (then [`Planned::split_off`] says so), and every
+/// neighbour that reaches above the fingertips (or the body's underside)
+/// is an obstacle the fingers (or the body) keep `tray.clearance_mm` away
+/// from; see [`Neighbours`]. When no grasp is clear at the configured
+/// depth, the plan is tried again at `tray.shallowest_grasp_mm`, which
+/// lifts fingers and body over more neighbours; and for any part whose
+/// plan the fingers' path spoiled, with the jaws pre-shaped
+/// (`gripper.pre_shape`). The tray's measured top replaces the side
+/// camera's.
 pub(crate) fn observe_and_plan(
     eye: &GrayImage,
     side: &GrayImage,

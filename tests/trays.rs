@@ -636,3 +636,71 @@ fn the_tops_of_parts_out_of_the_planning_frame_are_measured_before_a_grasp_near_
     assert!(measured >= 3, "{measured} tops measured");
     assert_eq!(record.sorted(), 8, "{:?}", record.left);
 }
+
+/// A plug, its long axis along x, with 40 mm blocks 9 mm off its ends
+/// (pre-shaped fingers closing along it land on them) and a crushed cup
+/// 30 mm off its side (fully open fingers closing across it land on the
+/// cup). Pre-shaped across it is the one grasp, and the gripper's body then
+/// spans the cup, which the planning frame's edge clips: taken for as tall
+/// as the tallest part it would block it (the cell before this test found
+/// no grasp), so its top is measured from straight above (within 5 mm of
+/// the simulator's 28 mm, as every top measured is), and being lower than
+/// the body's underside it lets the plug be sorted at the first try,
+/// nothing met.
+#[test]
+fn neighbours_the_planning_frame_clips_are_measured_from_above_and_passed_under() {
+    let sim = SimCell::new(SimConfig::default(), 29).expect("default sim");
+    let plug = sim
+        .place_part(LibraryPart::Plug.part(), PartPose::new(40.0, 0.0, 0.0))
+        .expect("fits");
+    for x in [-13.0, 93.0] {
+        sim.place_part(LibraryPart::SquareBlock.part(), PartPose::new(x, 0.0, 0.0))
+            .expect("fits");
+    }
+    sim.place_part(
+        LibraryPart::CrushedCup.part(),
+        PartPose::new(40.0, 72.0, 0.0),
+    )
+    .expect("fits");
+    let mut config = CellConfig::default();
+    config.tray.order = vgr::cell::PickOrder::Nearest;
+    config.tray.max_cycles = 1;
+    let table = sim.parts_on_table();
+    let (record, collisions, _) = clear(&sim, config);
+    let first = &record.cycles[0];
+    assert!(first.outcome.is_sorted(), "{}", first.outcome);
+    assert_eq!(first.attempts.len(), 1);
+    assert!(first.attempts[0].pose.opening_mm.is_some(), "pre-shaped");
+    assert_eq!(collisions, 0);
+    assert_eq!(
+        sim.part(plug).expect("placed").location,
+        PartLocation::Bin("reject".into())
+    );
+    let mut measured = 0;
+    for event in &first.events {
+        let vgr::cell::Event::TopMeasured {
+            at,
+            top_mm: Some(top),
+        } = event
+        else {
+            continue;
+        };
+        let nearest = table
+            .iter()
+            .min_by(|a, b| {
+                let d = |p: &vgr::sim::PartState| (p.pose.x - at[0]).hypot(p.pose.y - at[1]);
+                d(a).total_cmp(&d(b))
+            })
+            .expect("a part on the table");
+        let height = nearest.part.height();
+        assert!(
+            (top - height).abs() < 5.0,
+            "measured {top:.1} mm for the {} ({height} mm) at {at:?}",
+            nearest.part.name()
+        );
+        if nearest.part.name() == "crushed cup" {
+            measured += 1;
+        }
+    }
+    assert_eq!(measured, 1, "the crushed cup's top measured once");
+}

@@ -128,45 +128,66 @@ where
             return Ok(());
         }
 
-        let z0 = c.motion.home.z;
         for (k, part) in unknown {
-            let low = camera_over(c, part.at, z0, view.theta);
-            let high = WorldPose::new(low.x, low.y, z0 + TOP_LIFT_MM, low.theta);
-            if !(c.envelope.contains(&low) && c.envelope.contains(&high)) {
-                continue;
-            }
-            let tracker = perception::tracker(c, part.at);
-            let mut areas = Vec::new();
-            for pose in [low, high] {
-                self.move_to(pose, Station::ObservationPose)?;
-                let frame = self.capture_eye()?;
-                let parts = vgr_vision::find_parts(&frame.image, &tracker.parts)
-                    .map_err(|e| self.vision_fault(e.into()))?;
-                let piece = tracker
-                    .nearest(&parts, &pose)
-                    .map_err(|e| self.vision_fault(e.into()))?;
-                areas.push(
-                    piece
-                        .filter(|p| !p.blob.touches_border)
-                        .map(|p| p.blob.area),
-                );
-            }
-            let camera_z = |p: &WorldPose| c.eye_camera.position_in_world(p).z;
-            let top_mm = match areas[..] {
-                [Some(a), Some(b)] => top_from_areas(a, b, camera_z(&low), camera_z(&high)),
-                _ => None,
-            };
-            if let Some(tray) = &mut self.tray {
-                tray.surveyed[k].top_mm = top_mm;
-                tray.surveyed[k].looked = true;
-            }
-            self.record.events.push(Event::TopMeasured {
-                at: part.at,
-                top_mm,
-            });
+            self.measure_top_from_above(k, part, view.theta)?;
         }
         self.move_to(view, Station::ObservationPose)?;
         Ok(())
+    }
+
+    /// Measures the top of `part`, the survey's `k`th, from straight above
+    /// it: the camera at the home height and `TOP_LIFT_MM` higher, turned
+    /// to `theta`, and the change of the part's area between the two
+    /// frames. Keeps the answer in the survey (a part not found whole and
+    /// on its own in both frames, unclipped and not split off touching
+    /// parts, keeps none) and records it
+    /// ([`Event::TopMeasured`]). The arm is left above the part; a part
+    /// the camera cannot be brought over is left unmeasured and unlooked.
+    pub(crate) fn measure_top_from_above(
+        &mut self,
+        k: usize,
+        part: SeenPart,
+        theta: f64,
+    ) -> Result<Option<f64>, CycleOutcome> {
+        let c = self.config;
+        let z0 = c.motion.home.z;
+        let low = camera_over(c, part.at, z0, theta);
+        let high = WorldPose::new(low.x, low.y, z0 + TOP_LIFT_MM, low.theta);
+        if !(c.envelope.contains(&low) && c.envelope.contains(&high)) {
+            return Ok(None);
+        }
+        let tracker = perception::tracker(c, part.at);
+        let mut areas = Vec::new();
+        for pose in [low, high] {
+            self.move_to(pose, Station::ObservationPose)?;
+            let frame = self.capture_eye()?;
+            let parts = vgr_vision::find_parts(&frame.image, &tracker.parts)
+                .map_err(|e| self.vision_fault(e.into()))?;
+            let piece = tracker
+                .nearest(&parts, &pose)
+                .map_err(|e| self.vision_fault(e.into()))?;
+            // A piece split off touching parts has the area of wherever the
+            // cut fell, which moves between the two frames.
+            areas.push(
+                piece
+                    .filter(|p| !p.blob.touches_border && p.split_from.is_none())
+                    .map(|p| p.blob.area),
+            );
+        }
+        let camera_z = |p: &WorldPose| c.eye_camera.position_in_world(p).z;
+        let top_mm = match areas[..] {
+            [Some(a), Some(b)] => top_from_areas(a, b, camera_z(&low), camera_z(&high)),
+            _ => None,
+        };
+        if let Some(seen) = self.tray.as_mut().and_then(|t| t.surveyed.get_mut(k)) {
+            seen.top_mm = top_mm;
+            seen.looked = true;
+        }
+        self.record.events.push(Event::TopMeasured {
+            at: part.at,
+            top_mm,
+        });
+        Ok(top_mm)
     }
 }
 

@@ -66,7 +66,7 @@ where
             .as_ref()
             .map(|t| t.exclude.clone())
             .unwrap_or_default();
-        let near_excluded = |at: &[f64; 2]| exclude.iter().any(|e| same_part(e, at));
+        let excluded = set_aside(&exclude, &located);
         let reaches: Vec<f64> = parts
             .iter()
             .map(|p| reach_mm(&tracker, pose, p))
@@ -109,7 +109,7 @@ where
         };
         let choosable: Vec<usize> = (0..parts.len())
             .filter(|&i| {
-                !parts[i].merged && !parts[i].blob.touches_border && !near_excluded(&located[i])
+                !parts[i].merged && !parts[i].blob.touches_border && !excluded.contains(&i)
             })
             .collect();
         let best = choosable
@@ -179,25 +179,27 @@ where
         if !self.config.envelope.contains(&high) {
             return Ok(());
         }
-        // The whole, separate parts of a frame taken at `pose`, and the one
-        // the tracker follows among them.
-        type Seen = (Vec<FoundPart>, Option<FoundPart>);
+        // The whole, separate parts of a frame taken at `pose`, the one the
+        // tracker follows among them, and the separate parts the frame's
+        // edge clips.
+        type Seen = (Vec<FoundPart>, Option<FoundPart>, Vec<FoundPart>);
         let look = |cycle: &mut Self, pose: &WorldPose| -> Result<Seen, CycleOutcome> {
             let frame = cycle.capture_eye()?;
-            let found: Vec<FoundPart> = vgr_vision::find_parts(&frame.image, &tracker.parts)
-                .map_err(|e| cycle.vision_fault(e.into()))?
-                .into_iter()
-                .filter(|p| !p.merged && !p.blob.touches_border)
-                .collect();
+            let (clipped, found): (Vec<FoundPart>, Vec<FoundPart>) =
+                vgr_vision::find_parts(&frame.image, &tracker.parts)
+                    .map_err(|e| cycle.vision_fault(e.into()))?
+                    .into_iter()
+                    .filter(|p| !p.merged)
+                    .partition(|p| p.blob.touches_border);
             let target = tracker
                 .nearest(&found, pose)
                 .map_err(|e| cycle.vision_fault(e.into()))?
                 .cloned();
-            Ok((found, target))
+            Ok((found, target, clipped))
         };
-        let (seen_low, target) = look(self, &low)?;
+        let (seen_low, target, clipped) = look(self, &low)?;
         self.move_to(high, Station::ObservationPose)?;
-        let (seen_high, target_high) = look(self, &high)?;
+        let (seen_high, target_high, _) = look(self, &high)?;
         self.move_to(low, Station::ObservationPose)?;
         let camera = &self.config.eye_camera;
         let z0 = camera.position_in_world(&low).z;
@@ -226,12 +228,86 @@ where
         let ceiling = self.config.tray.tallest_part_mm + self.config.tray.clearance_mm;
         let own = own.filter(|&h| h <= ceiling);
         let mut tops = tops_by_motion(&seen_low, &seen_high, centre, slip, z0, z1);
+        tops.extend(self.tops_of_clipped(&clipped, &low, &tracker)?);
         tops.retain(|&(_, h)| h <= ceiling);
         if let Some(tray) = &mut self.tray {
             tray.part_top_mm = own;
             tray.neighbour_tops = tops;
         }
         Ok(())
+    }
+}
+
+impl<E, S, A, G> Cycle<'_, E, S, A, G>
+where
+    E: Camera,
+    S: Camera,
+    A: Arm,
+    G: Gripper,
+{
+    /// The tops of the parts the edge of the frame taken at `view` clips:
+    /// `(centroid px, top mm)`. Such a part shows too few directions of
+    /// its outline, all at the frame's edge, for its reaches to measure
+    /// it (they err by up to 13 mm on the simulated trays, too much to
+    /// tell a cup from the body's underside), so it is measured from
+    /// straight above ([`Cycle::measure_top_from_above`]), once a tray
+    /// cycle: the survey's part it is, the one whose centre is nearest
+    /// the clipped piece's centroid and within its reach of it. A piece
+    /// no surveyed part explains keeps no top (the tallest part is
+    /// assumed). Leaves the arm at `view`.
+    fn tops_of_clipped(
+        &mut self,
+        clipped: &[FoundPart],
+        view: &WorldPose,
+        tracker: &TrackingEstimator,
+    ) -> Result<Vec<(Pixel, f64)>, CycleOutcome> {
+        let camera = &self.config.eye_camera;
+        let own = tracker.position();
+        let scale = crate::geometry::px_per_mm_at_plane(camera, view, tracker.plane_z)
+            .map_err(|e| self.vision_fault(e))?;
+        let surveyed = self
+            .tray
+            .as_ref()
+            .map(|t| t.surveyed.clone())
+            .unwrap_or_default();
+        let mut tops = Vec::new();
+        let mut moved = false;
+        for piece in clipped {
+            let (u, v) = piece.blob.centroid;
+            let explains = |p: &SeenPart| -> Option<f64> {
+                let point = nalgebra::Point3::new(p.at[0], p.at[1], tracker.plane_z);
+                let (pu, pv) = camera.project(view, &point).ok()?;
+                let d = (pu - u).hypot(pv - v);
+                (d <= p.reach_mm * scale).then_some(d)
+            };
+            let best = surveyed
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| !same_part(&p.at, &own))
+                .filter_map(|(k, p)| explains(p).map(|d| (d, k, *p)))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let Some((_, k, part)) = best else { continue };
+            let known = self
+                .tray
+                .as_ref()
+                .and_then(|t| t.surveyed.get(k))
+                .filter(|p| p.looked)
+                .map(|p| p.top_mm);
+            let top = match known {
+                Some(top) => top,
+                None => {
+                    moved = true;
+                    self.measure_top_from_above(k, part, view.theta)?
+                }
+            };
+            if let Some(top) = top {
+                tops.push((piece.blob.centroid, top));
+            }
+        }
+        if moved {
+            self.move_to(*view, Station::ObservationPose)?;
+        }
+        Ok(tops)
     }
 }
 
@@ -383,6 +459,26 @@ fn reach_mm(
     Ok((f[0] - a[0]).hypot(f[1] - a[1]))
 }
 
+/// The indices of the `located` parts that the positions in `exclude`
+/// set aside: for each position, the one part located nearest it, if it
+/// is the same part ([`same_part`]). One position is one part, so a part
+/// touching it (a plug against a crushed cup lies 36 mm from its centre,
+/// nearer than [`SAME_PART_MM`]) stays choosable.
+fn set_aside(exclude: &[[f64; 2]], located: &[[f64; 2]]) -> Vec<usize> {
+    exclude
+        .iter()
+        .filter_map(|e| {
+            located
+                .iter()
+                .enumerate()
+                .filter(|(_, at)| same_part(e, at))
+                .map(|(i, at)| (i, (at[0] - e[0]).hypot(at[1] - e[1])))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i)
+        })
+        .collect()
+}
+
 /// Two sightings this near are the same part, mm (parts are at least their
 /// own size apart, about 70 mm for the cups).
 const SAME_PART_MM: f64 = 40.0;
@@ -396,5 +492,24 @@ pub(crate) fn same_part(a: &[f64; 2], b: &[f64; 2]) -> bool {
 pub(crate) fn add_part(positions: &mut Vec<[f64; 2]>, at: [f64; 2]) {
     if !positions.iter().any(|p| same_part(p, &at)) {
         positions.push(at);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_part_set_aside_is_the_one_located_nearest_not_its_touching_neighbour() {
+        // A plug set aside at (2, 1) mm, found again at (0, 0), with a
+        // crushed cup touching it 36 mm away and a cup far off.
+        let located = [[36.0, 0.0], [0.0, 0.0], [150.0, 0.0]];
+        assert_eq!(set_aside(&[[2.0, 1.0]], &located), vec![1]);
+        // The cup set aside instead: the plug stays choosable.
+        assert_eq!(set_aside(&[[35.0, 2.0]], &located), vec![0]);
+        // A position no part is near anymore sets none aside.
+        assert!(set_aside(&[[80.0, 80.0]], &located).is_empty());
+        assert!(set_aside(&[], &located).is_empty());
+        assert!(set_aside(&[[0.0, 0.0]], &[]).is_empty());
     }
 }

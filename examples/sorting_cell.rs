@@ -257,6 +257,7 @@ fn run_trays(
                     format!("gave up after {attempts} ({last})")
                 }
                 LeftReason::OutOfCycles => "the cycles ran out".to_string(),
+                LeftReason::NeverWhole => "never seen whole".to_string(),
                 other => format!("{other:?}"),
             };
             left_parts.push(format!(

@@ -5,7 +5,8 @@
 //! part other than the one between the jaws.
 
 use vgr_cell::{
-    Calibration, CellConfig, CycleObserver, Devices, NoObserver, SortingCell, TrayRecord,
+    Calibration, CellConfig, CycleObserver, Devices, LeftPart, LeftReason, NoObserver, SortingCell,
+    TrayRecord,
 };
 use vgr_hal::{ErrorType, GripOutcome, Gripper, Opening};
 use vgr_sim::{
@@ -31,9 +32,10 @@ pub struct TrayScore {
     /// Grasps in which a finger or the body landed on a part other than
     /// the one the jaws were closing on, or closed across two parts.
     pub neighbour_collisions: usize,
-    /// Parts not in a bin that no entry of the record's `left` list lies
-    /// near (within 45 mm of where the part really is): 0 when every part
-    /// is accounted for.
+    /// Parts not in a bin that no entry of the record's `left` list names
+    /// (an entry names the part nearest it within 45 mm of where the part
+    /// really is; one for a blob of touching parts, every part that near):
+    /// 0 when every part is accounted for.
     pub unaccounted: usize,
     /// The tray as laid out: its parts and their true gaps.
     pub tray: Tray,
@@ -151,6 +153,7 @@ pub fn run_tray_observed(
         record,
         grasps: gripper.reports,
     };
+    let mut not_sorted = Vec::new();
     for part in &score.tray.parts {
         let state = sim
             .part(part.id)
@@ -163,15 +166,68 @@ pub fn run_tray_observed(
                     score.correct += 1;
                 }
             }
-            _ => {
-                let listed = score.record.left.iter().any(|l| {
-                    (l.at[0] - state.pose.x).hypot(l.at[1] - state.pose.y) < LISTED_WITHIN_MM
-                });
-                if !listed {
-                    score.unaccounted += 1;
-                }
-            }
+            _ => not_sorted.push([state.pose.x, state.pose.y]),
         }
     }
+    score.unaccounted = unaccounted(&score.record.left, &not_sorted);
     Ok(score)
+}
+
+/// How many of the parts `not_sorted` (where they really are, world mm) no
+/// entry of `left` names. An entry for a blob of touching parts names every
+/// part within [`LISTED_WITHIN_MM`] of it; any other entry names one part,
+/// the nearest within that distance, so a part touching one the cell gave
+/// up on is not counted as listed by its neighbour's entry.
+fn unaccounted(left: &[LeftPart], not_sorted: &[[f64; 2]]) -> usize {
+    let distance = |a: &[f64; 2], b: &[f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let mut named = vec![false; not_sorted.len()];
+    for l in left {
+        let near = not_sorted
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| distance(p, &l.at) < LISTED_WITHIN_MM);
+        if l.reason == LeftReason::Merged {
+            for (i, _) in near {
+                named[i] = true;
+            }
+        } else if let Some((i, _)) =
+            near.min_by(|a, b| distance(a.1, &l.at).total_cmp(&distance(b.1, &l.at)))
+        {
+            named[i] = true;
+        }
+    }
+    named.iter().filter(|n| !**n).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_entry_names_one_part_and_a_merged_blob_every_part_near_it() {
+        let gave_up = |at| LeftPart {
+            at,
+            reason: LeftReason::GaveUp {
+                attempts: 2,
+                last: "no-grasp".into(),
+            },
+        };
+        let merged = |at| LeftPart {
+            at,
+            reason: LeftReason::Merged,
+        };
+        // A plug given up on at (0, 0) and a crushed cup touching it 36 mm
+        // away: the plug's entry names the plug only.
+        let pair = [[1.0, 0.0], [36.0, 0.0]];
+        assert_eq!(unaccounted(&[gave_up([0.0, 0.0])], &pair), 1);
+        assert_eq!(
+            unaccounted(&[gave_up([0.0, 0.0]), gave_up([34.0, 2.0])], &pair),
+            0
+        );
+        // The two as one merged blob between them: both named.
+        assert_eq!(unaccounted(&[merged([18.0, 0.0])], &pair), 0);
+        // An entry far from every part names none.
+        assert_eq!(unaccounted(&[gave_up([200.0, 0.0])], &pair), 2);
+        assert_eq!(unaccounted(&[], &[]), 0);
+    }
 }

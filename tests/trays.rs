@@ -114,7 +114,10 @@ fn every_part_of_a_tray_is_accounted_for_and_no_neighbour_is_hit() {
         for left in &score.record.left {
             assert!(matches!(
                 left.reason,
-                LeftReason::Merged | LeftReason::GaveUp { .. } | LeftReason::OutOfCycles
+                LeftReason::Merged
+                    | LeftReason::GaveUp { .. }
+                    | LeftReason::OutOfCycles
+                    | LeftReason::NeverWhole
             ));
         }
         // Each part still on the table is one the record lists as left:
@@ -703,4 +706,46 @@ fn neighbours_the_planning_frame_clips_are_measured_from_above_and_passed_under(
         }
     }
     assert_eq!(measured, 1, "the crushed cup's top measured once");
+}
+
+/// A cup the home view cuts at its right edge, with no search pattern to
+/// show it whole: the survey has nothing it may choose, so the camera goes
+/// straight above the clipped piece, sees the cup whole there, and the cup
+/// is sorted. Before, the tray ended "cleared" with the cup on the table
+/// and on no list.
+#[test]
+fn a_part_the_survey_sees_only_clipped_is_looked_at_from_above_and_sorted() {
+    let mut config = CellConfig::default();
+    config.search.rings = 0;
+    config.tray.max_cycles = 3;
+    let home = config.motion.home;
+    let camera = config.eye_camera;
+    let edge = camera
+        .backproject_to_plane(&home, f64::from(camera.width) - 1.0, camera.cy, 58.0)
+        .expect("the edge of the view meets the cup's top");
+    let sim = SimCell::new(SimConfig::default(), 31).expect("default sim");
+    let cup = sim
+        .place_part(
+            LibraryPart::GoodCup.part(),
+            PartPose::new(edge.x, edge.y, 0.0),
+        )
+        .expect("fits");
+    let (record, collisions, _) = clear(&sim, config);
+    let first = &record.cycles[0];
+    assert!(first.outcome.is_sorted(), "{}", first.outcome);
+    assert!(
+        first
+            .events
+            .iter()
+            .any(|e| matches!(e, vgr::cell::Event::FoundBySearch { .. })),
+        "found from above the clipped piece: {:?}",
+        first.events
+    );
+    assert_eq!(collisions, 0);
+    assert_eq!(
+        sim.part(cup).expect("placed").location,
+        PartLocation::Bin("accept".into())
+    );
+    assert_eq!(record.end, TrayEnd::Cleared);
+    assert!(record.left.is_empty(), "{:?}", record.left);
 }

@@ -11,7 +11,7 @@ use crate::cell::SortingCell;
 use crate::draw::{TrayPanel, compose_tray};
 use crate::observer::{CycleObserver, FrameKind, NoObserver};
 use crate::record::{CycleOutcome, PartRecord};
-use crate::tray_cycle::{add_part, same_part};
+use crate::tray_cycle::{add_part, same_chosen_part, same_part, set_aside};
 use crate::tray_state::TrayCycle;
 
 /// Why a part was left on the table.
@@ -24,6 +24,10 @@ pub enum LeftReason {
     /// The cycles ran out (`tray.max_cycles`) before the cell came back to
     /// it: the last survey saw it, and nothing since has failed on it.
     OutOfCycles,
+    /// The last survey saw it only cut by the edge of every view it had of
+    /// it, even with the camera straight above it, so the cell never chose
+    /// it.
+    NeverWhole,
     /// The cell tried it this many times without sorting it; the last
     /// outcome's label.
     GaveUp {
@@ -115,12 +119,17 @@ where
         let mut merged: Vec<[f64; 2]> = Vec::new();
         // What the last survey saw, less the part its cycle sorted.
         let mut on_table: Vec<[f64; 2]> = Vec::new();
+        // What the last survey saw only cut by a frame's edge, even from
+        // straight above.
+        let mut never_whole: Vec<[f64; 2]> = Vec::new();
         let mut end = TrayEnd::OutOfCycles;
         for _ in 0..policy.max_cycles {
             let tray = TrayCycle {
                 exclude: exclude.clone(),
                 tracker: None,
                 merged: Vec::new(),
+                clipped: Vec::new(),
+                never_whole: Vec::new(),
                 part_top_mm: None,
                 neighbour_tops: Vec::new(),
                 seen: Vec::new(),
@@ -128,7 +137,10 @@ where
             };
             let (record, tray) = self.run_cycle(observer, Some(tray));
             let (chosen, seen_merged, seen) = match tray {
-                Some(t) => (t.tracker.map(|t| t.position()), t.merged, t.seen),
+                Some(t) => {
+                    never_whole = t.never_whole;
+                    (t.tracker.map(|t| t.position()), t.merged, t.seen)
+                }
                 None => (None, Vec::new(), Vec::new()),
             };
             on_table = seen;
@@ -160,7 +172,10 @@ where
                 }
                 (other, Some(at)) => {
                     let label = other.label();
-                    let k = match failures.iter().position(|(p, _, _)| same_part(p, &at)) {
+                    let k = match failures
+                        .iter()
+                        .position(|(p, _, _)| same_chosen_part(p, &at))
+                    {
                         Some(k) => k,
                         None => {
                             failures.push((at, 0, String::new()));
@@ -195,16 +210,36 @@ where
             at,
             reason: LeftReason::Merged,
         }));
-        if end == TrayEnd::OutOfCycles {
-            for at in on_table {
-                if !left.iter().any(|l| same_part(&l.at, &at)) {
-                    left.push(LeftPart {
-                        at,
-                        reason: LeftReason::OutOfCycles,
-                    });
-                }
-            }
-        }
+        // The parts that no entry names: when the cycles ran out, any the
+        // last survey saw; when it found nothing to choose, those it saw
+        // only cut by a frame's edge. A blob of touching parts names each
+        // part near it, any other entry the one part nearest it (a part
+        // touching one given up on is another).
+        let (unnamed, reason) = match end {
+            TrayEnd::OutOfCycles => (on_table, LeftReason::OutOfCycles),
+            TrayEnd::Cleared => (never_whole, LeftReason::NeverWhole),
+            _ => (Vec::new(), LeftReason::OutOfCycles),
+        };
+        let named: Vec<[f64; 2]> = left
+            .iter()
+            .filter(|l| l.reason != LeftReason::Merged)
+            .map(|l| l.at)
+            .collect();
+        let covered = set_aside(&named, &unnamed);
+        let in_blob = |at: &[f64; 2]| {
+            left.iter()
+                .any(|l| l.reason == LeftReason::Merged && same_part(&l.at, at))
+        };
+        let rest: Vec<LeftPart> = unnamed
+            .iter()
+            .enumerate()
+            .filter(|(i, at)| !covered.contains(i) && !in_blob(at))
+            .map(|(_, &at)| LeftPart {
+                at,
+                reason: reason.clone(),
+            })
+            .collect();
+        left.extend(rest);
         TrayRecord { cycles, left, end }
     }
 }

@@ -10,14 +10,20 @@ use vgr_vision::FoundPart;
 
 use crate::cycle::Cycle;
 use crate::geometry::Pixel;
+use crate::observer::FrameKind;
 use crate::perception::{self, Planned};
 use crate::positioning::TrackingEstimator;
-use crate::record::{CycleOutcome, Station};
+use crate::record::{CycleOutcome, Event, Station};
 use crate::tray_state::SeenPart;
 
 /// How far the tray cycle lifts the eye camera to measure a part's height
 /// from its change of scale, mm.
 const STEREO_LIFT_MM: f64 = 50.0;
+
+/// Most parts seen only clipped that a survey with nothing to choose looks
+/// at from straight above: each view can show new clipped pieces, and
+/// this bounds the moves that costs.
+const MAX_CLIPPED_LOOKS: usize = 8;
 
 /// How much higher than the grasp height a tray cycle looks again when the
 /// part is not seen alone there, mm, in turn.
@@ -32,16 +38,79 @@ where
 {
     /// A tray's survey: at home, then along the search pattern, the first
     /// view with a part the cell may choose; the part is chosen by
-    /// `tray.order` and tracked from there.
+    /// `tray.order` and tracked from there. When no view has one, the
+    /// camera goes straight above each part the views only saw cut by
+    /// their edge (a part beside a touching neighbour can be that in every
+    /// view of the pattern), and looks again there.
     pub(crate) fn survey(&mut self) -> Result<(), CycleOutcome> {
-        let tracker = self.search(|cycle, frame| {
+        let tracker = match self.search(|cycle, frame| {
             let pose = cycle.arm_pose()?;
             cycle.choose(frame, &pose)
-        })?;
+        }) {
+            Err(none @ CycleOutcome::NoPart { .. }) => match self.look_at_clipped()? {
+                Some(tracker) => tracker,
+                None => return Err(none),
+            },
+            other => other?,
+        };
         if let Some(tray) = &mut self.tray {
             tray.tracker = Some(Arc::new(tracker));
         }
         Ok(())
+    }
+
+    /// Looks straight down at each part the survey saw only clipped by the
+    /// frame's edge (at most `MAX_CLIPPED_LOOKS` of them: each view can
+    /// show new ones), from the home height, until a view has a part the
+    /// cell may choose; `None` when none has. A part the frame's edge still
+    /// cuts with the camera above it is kept in `never_whole`.
+    fn look_at_clipped(&mut self) -> Result<Option<TrackingEstimator>, CycleOutcome> {
+        let home = self.config.motion.home;
+        let mut looked: Vec<[f64; 2]> = Vec::new();
+        while looked.len() < MAX_CLIPPED_LOOKS {
+            let next = self.tray.as_ref().and_then(|t| {
+                t.clipped
+                    .iter()
+                    .copied()
+                    .find(|at| !looked.iter().any(|l| same_part(l, at)))
+            });
+            let Some(at) = next else { return Ok(None) };
+            looked.push(at);
+            let pose = crate::out_of_view::camera_over(self.config, at, home.z, home.theta);
+            if !self.config.envelope.contains(&pose) {
+                continue;
+            }
+            self.move_to(pose, Station::SearchPose)?;
+            self.record.search_poses += 1;
+            let frame = self.capture_eye()?;
+            let pose = self.arm_pose()?;
+            if let Some(tracker) = self.choose(&frame, &pose)? {
+                self.record.events.push(Event::FoundBySearch { pose });
+                self.observer.frame(FrameKind::Found, &frame.image);
+                return Ok(Some(tracker));
+            }
+            // The part under the camera (its mask holds the principal
+            // point), if the frame's edge still cuts it.
+            let parts = vgr_vision::find_parts(
+                &frame.image,
+                &perception::parts_config(&self.config.vision),
+            )
+            .map_err(|e| self.vision_fault(e.into()))?;
+            let centre = (
+                self.config.eye_camera.cx.round() as u32,
+                self.config.eye_camera.cy.round() as u32,
+            );
+            let under = parts.iter().find(|p| {
+                p.mask
+                    .get_pixel_checked(centre.0, centre.1)
+                    .is_some_and(|px| px[0] != 0)
+            });
+            let cut = under.is_some_and(|p| p.blob.touches_border && !p.merged);
+            if let (true, Some(tray)) = (cut, &mut self.tray) {
+                add_part(&mut tray.never_whole, at);
+            }
+        }
+        Ok(None)
     }
 
     /// The part of `frame` (taken at `pose`) the tray's order picks, as a
@@ -85,6 +154,8 @@ where
                 add_part(&mut tray.seen, at);
                 if p.merged {
                     add_part(&mut tray.merged, at);
+                } else if p.blob.touches_border {
+                    add_part(&mut tray.clipped, at);
                 }
             }
         }
@@ -464,7 +535,7 @@ fn reach_mm(
 /// is the same part ([`same_part`]). One position is one part, so a part
 /// touching it (a plug against a crushed cup lies 36 mm from its centre,
 /// nearer than [`SAME_PART_MM`]) stays choosable.
-fn set_aside(exclude: &[[f64; 2]], located: &[[f64; 2]]) -> Vec<usize> {
+pub(crate) fn set_aside(exclude: &[[f64; 2]], located: &[[f64; 2]]) -> Vec<usize> {
     exclude
         .iter()
         .filter_map(|e| {
@@ -486,6 +557,20 @@ const SAME_PART_MM: f64 = 40.0;
 /// Two table positions (world mm) that are one part seen twice.
 pub(crate) fn same_part(a: &[f64; 2], b: &[f64; 2]) -> bool {
     (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_PART_MM
+}
+
+/// Two positions a cycle ended tracking this near are one chosen part, mm.
+/// The track ends with the camera above the part, so a part chosen twice
+/// is located within a few mm both times; parts that touch lie farther
+/// apart (a crushed cup and a cup against it 37 mm, a plug against a
+/// crushed cup 36 mm), nearer than [`SAME_PART_MM`], which must also hold
+/// one part seen from views far apart.
+const SAME_CHOSEN_PART_MM: f64 = 20.0;
+
+/// Two positions of a chosen part's track (world mm) that are the same
+/// part chosen twice.
+pub(crate) fn same_chosen_part(a: &[f64; 2], b: &[f64; 2]) -> bool {
+    (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_CHOSEN_PART_MM
 }
 
 /// Adds `at` to `positions` unless it holds the same part already.

@@ -16,6 +16,12 @@ pub(crate) struct TrayCycle {
     pub(crate) tracker: Option<Arc<TrackingEstimator>>,
     /// Blobs of touching parts the survey could not separate, world mm.
     pub(crate) merged: Vec<[f64; 2]>,
+    /// Parts the survey saw cut by a frame's edge, where the clipped piece
+    /// lies, world mm.
+    pub(crate) clipped: Vec<[f64; 2]>,
+    /// Those of `clipped` the frame's edge still cut with the camera
+    /// straight above them, world mm.
+    pub(crate) never_whole: Vec<[f64; 2]>,
     /// The part's top height, measured by the eye camera (see
     /// `Cycle::measure_top_by_motion`), mm.
     pub(crate) part_top_mm: Option<f64>,

@@ -598,6 +598,38 @@ fn clear_watching_the_table(
     )
 }
 
+/// The parts of `table` (the simulator's, as the cycle started) whose tops
+/// `cycle` measured ([`vgr::cell::Event::TopMeasured`]), by name; asserts
+/// each measured top lies within 5 mm of the height of the part nearest
+/// where it was measured.
+fn tops_measured(cycle: &vgr::cell::PartRecord, table: &[vgr::sim::PartState]) -> Vec<String> {
+    let mut names = Vec::new();
+    for event in &cycle.events {
+        let vgr::cell::Event::TopMeasured {
+            at,
+            top_mm: Some(top),
+        } = event
+        else {
+            continue;
+        };
+        let nearest = table
+            .iter()
+            .min_by(|a, b| {
+                let d = |p: &vgr::sim::PartState| (p.pose.x - at[0]).hypot(p.pose.y - at[1]);
+                d(a).total_cmp(&d(b))
+            })
+            .expect("a part on the table");
+        let height = nearest.part.height();
+        assert!(
+            (top - height).abs() < 5.0,
+            "measured {top:.1} mm for the {} ({height} mm) at {at:?}",
+            nearest.part.name()
+        );
+        names.push(nearest.part.name().to_string());
+    }
+    names
+}
+
 /// Tray 6 of the 20-tray benchmark (`lay_out_tray` seed 13). The gripper's
 /// body reaches past the frame a grasp is planned on, so the tops of the
 /// parts the survey saw out of that frame, where the body could meet them,
@@ -610,32 +642,12 @@ fn the_tops_of_parts_out_of_the_planning_frame_are_measured_before_a_grasp_near_
     vgr::sim::lay_out_tray(&sim, &TrayConfig::default(), 13).expect("fits");
     let (record, table, collisions, _) = clear_watching_the_table(&sim);
     assert_eq!(collisions, 0);
-    let mut measured = 0;
-    for (cycle, table) in record.cycles.iter().zip(&table) {
-        for event in &cycle.events {
-            let vgr::cell::Event::TopMeasured {
-                at,
-                top_mm: Some(top),
-            } = event
-            else {
-                continue;
-            };
-            let nearest = table
-                .iter()
-                .min_by(|a, b| {
-                    let d = |p: &vgr::sim::PartState| (p.pose.x - at[0]).hypot(p.pose.y - at[1]);
-                    d(a).total_cmp(&d(b))
-                })
-                .expect("a part on the table");
-            let height = nearest.part.height();
-            assert!(
-                (top - height).abs() < 5.0,
-                "measured {top:.1} mm for the {} ({height} mm) at {at:?}",
-                nearest.part.name()
-            );
-            measured += 1;
-        }
-    }
+    let measured: usize = record
+        .cycles
+        .iter()
+        .zip(&table)
+        .map(|(cycle, table)| tops_measured(cycle, table).len())
+        .sum();
     assert!(measured >= 3, "{measured} tops measured");
     assert_eq!(record.sorted(), 8, "{:?}", record.left);
 }
@@ -679,33 +691,12 @@ fn neighbours_the_planning_frame_clips_are_measured_from_above_and_passed_under(
         sim.part(plug).expect("placed").location,
         PartLocation::Bin("reject".into())
     );
-    let mut measured = 0;
-    for event in &first.events {
-        let vgr::cell::Event::TopMeasured {
-            at,
-            top_mm: Some(top),
-        } = event
-        else {
-            continue;
-        };
-        let nearest = table
-            .iter()
-            .min_by(|a, b| {
-                let d = |p: &vgr::sim::PartState| (p.pose.x - at[0]).hypot(p.pose.y - at[1]);
-                d(a).total_cmp(&d(b))
-            })
-            .expect("a part on the table");
-        let height = nearest.part.height();
-        assert!(
-            (top - height).abs() < 5.0,
-            "measured {top:.1} mm for the {} ({height} mm) at {at:?}",
-            nearest.part.name()
-        );
-        if nearest.part.name() == "crushed cup" {
-            measured += 1;
-        }
-    }
-    assert_eq!(measured, 1, "the crushed cup's top measured once");
+    let measured = tops_measured(first, &table);
+    let cup = measured
+        .iter()
+        .filter(|name| *name == "crushed cup")
+        .count();
+    assert_eq!(cup, 1, "the crushed cup's top measured once: {measured:?}");
 }
 
 /// A cup the home view cuts at its right edge, with no search pattern to

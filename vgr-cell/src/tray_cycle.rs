@@ -307,15 +307,7 @@ where
         }
         Ok(())
     }
-}
 
-impl<E, S, A, G> Cycle<'_, E, S, A, G>
-where
-    E: Camera,
-    S: Camera,
-    A: Arm,
-    G: Gripper,
-{
     /// The tops of the parts the edge of the frame taken at `view` clips:
     /// `(centroid px, top mm)`. Such a part shows too few directions of
     /// its outline, all at the frame's edge, for its reaches to measure

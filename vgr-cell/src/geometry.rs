@@ -155,6 +155,19 @@ pub fn nearest_equivalent(angle: f64, reference: f64, period: f64) -> f64 {
     angle + ((reference - angle) / period).round() * period
 }
 
+/// The tool pose, at height `z` and heading `theta`, that puts the optical
+/// centre of `camera` (mounted on the tool) straight above `at` (world mm).
+pub(crate) fn camera_over(camera: &PinholeCamera, at: [f64; 2], z: f64, theta: f64) -> WorldPose {
+    let (sin, cos) = theta.sin_cos();
+    let [ox, oy, _] = camera.mount.offset;
+    WorldPose::new(
+        at[0] - (cos * ox - sin * oy),
+        at[1] - (sin * ox + cos * oy),
+        z,
+        theta,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use std::f64::consts::{FRAC_PI_2, PI};
@@ -319,5 +332,18 @@ mod tests {
             epsilon = 1e-12
         );
         assert_abs_diff_eq!(nearest_equivalent(0.2, 0.0, PI), 0.2, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn the_camera_over_a_point_puts_its_optical_centre_above_it() {
+        let camera = crate::CellConfig::default().eye_camera;
+        for theta in [0.0, 0.7, -2.0] {
+            let pose = camera_over(&camera, [30.0, -40.0], 250.0, theta);
+            let c = camera.position_in_world(&pose);
+            assert!(
+                (c.x - 30.0).abs() < 1e-9 && (c.y + 40.0).abs() < 1e-9,
+                "{c:?}"
+            );
+        }
     }
 }

@@ -14,7 +14,7 @@ use vgr_kinematics::WorldPose;
 
 use crate::config::CellConfig;
 use crate::cycle::Cycle;
-use crate::geometry::GraspPose;
+use crate::geometry::{GraspPose, camera_over};
 use crate::perception;
 use crate::record::{CycleOutcome, Event, Station};
 use crate::tray_cycle::{same_part, top_from_areas};
@@ -23,19 +23,6 @@ use crate::tray_state::SeenPart;
 /// How far the camera rises between the two frames that measure a part's
 /// top, mm.
 const TOP_LIFT_MM: f64 = 50.0;
-
-/// The tool pose, at height `z` and heading `theta`, that puts the eye
-/// camera's optical centre straight above `at` (world mm).
-pub(crate) fn camera_over(config: &CellConfig, at: [f64; 2], z: f64, theta: f64) -> WorldPose {
-    let (sin, cos) = theta.sin_cos();
-    let [ox, oy, _] = config.eye_camera.mount.offset;
-    WorldPose::new(
-        at[0] - (cos * ox - sin * oy),
-        at[1] - (sin * ox + cos * oy),
-        z,
-        theta,
-    )
-}
 
 /// Whether `part` could meet the gripper closing at `pose`: taken for a
 /// disc of its reach plus `tray.clearance_mm` (its top `top` mm high), it
@@ -151,7 +138,7 @@ where
     ) -> Result<Option<f64>, CycleOutcome> {
         let c = self.config;
         let z0 = c.motion.home.z;
-        let low = camera_over(c, part.at, z0, theta);
+        let low = camera_over(&c.eye_camera, part.at, z0, theta);
         let high = WorldPose::new(low.x, low.y, z0 + TOP_LIFT_MM, low.theta);
         if !(c.envelope.contains(&low) && c.envelope.contains(&high)) {
             return Ok(None);
@@ -229,18 +216,5 @@ mod tests {
         // meets them.
         assert!(meets(&config, &g, &cup(80.0, 0.0), 14.0));
         assert!(!meets(&config, &g, &cup(80.0, 0.0), 3.0));
-    }
-
-    #[test]
-    fn the_camera_over_a_point_puts_its_optical_centre_above_it() {
-        let config = CellConfig::default();
-        for theta in [0.0, 0.7, -2.0] {
-            let pose = camera_over(&config, [30.0, -40.0], 250.0, theta);
-            let c = config.eye_camera.position_in_world(&pose);
-            assert!(
-                (c.x - 30.0).abs() < 1e-9 && (c.y + 40.0).abs() < 1e-9,
-                "{c:?}"
-            );
-        }
     }
 }

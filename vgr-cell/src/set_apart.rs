@@ -16,8 +16,7 @@ use vgr_kinematics::WorldPose;
 
 use crate::config::CellConfig;
 use crate::cycle::Cycle;
-use crate::geometry::GraspPose;
-use crate::out_of_view::camera_over;
+use crate::geometry::{GraspPose, camera_over};
 use crate::perception;
 use crate::record::{CycleOutcome, PartFate, Station};
 
@@ -105,7 +104,7 @@ where
         let z = c.motion.home.z;
         let looks = spots
             .into_iter()
-            .map(|s| (s, camera_over(c, s, z, back.theta)))
+            .map(|s| (s, camera_over(&c.eye_camera, s, z, back.theta)))
             .filter(|(_, tool)| c.envelope.contains(tool))
             .take(SPOT_LOOKS);
         let mut found = None;

@@ -9,7 +9,7 @@ use vgr_kinematics::WorldPose;
 use vgr_vision::FoundPart;
 
 use crate::cycle::Cycle;
-use crate::geometry::Pixel;
+use crate::geometry::{Pixel, camera_over};
 use crate::observer::FrameKind;
 use crate::perception::{self, Planned};
 use crate::positioning::TrackingEstimator;
@@ -76,7 +76,7 @@ where
             });
             let Some(at) = next else { return Ok(None) };
             looked.push(at);
-            let pose = crate::out_of_view::camera_over(self.config, at, home.z, home.theta);
+            let pose = camera_over(&self.config.eye_camera, at, home.z, home.theta);
             if !self.config.envelope.contains(&pose) {
                 continue;
             }

@@ -11,7 +11,7 @@ use crate::cell::SortingCell;
 use crate::draw::{TrayPanel, compose_tray};
 use crate::observer::{CycleObserver, FrameKind, NoObserver};
 use crate::record::{CycleOutcome, PartRecord};
-use crate::tray_cycle::{add_part, same_chosen_part, same_part, set_aside};
+use crate::tray_cycle::{add_part, parts_named_by, same_chosen_part, same_part};
 use crate::tray_state::TrayCycle;
 
 /// Why a part was left on the table.
@@ -225,7 +225,7 @@ where
             .filter(|l| l.reason != LeftReason::Merged)
             .map(|l| l.at)
             .collect();
-        let covered = set_aside(&named, &unnamed);
+        let covered = parts_named_by(&named, &unnamed);
         let in_blob = |at: &[f64; 2]| {
             left.iter()
                 .any(|l| l.reason == LeftReason::Merged && same_part(&l.at, at))

@@ -135,7 +135,7 @@ where
             .as_ref()
             .map(|t| t.exclude.clone())
             .unwrap_or_default();
-        let excluded = set_aside(&exclude, &located);
+        let excluded = parts_named_by(&exclude, &located);
         let reaches: Vec<f64> = parts
             .iter()
             .map(|p| reach_mm(&tracker, pose, p))
@@ -233,7 +233,9 @@ where
     /// silhouette reaches out from the principal point, its far edge is the
     /// top face's, so the ratio of the two frames' reaches in that
     /// direction, slip allowed for, is `s`, and `h = (Z₀ − s·Z₁)/(1 − s)`
-    /// (`top_from_reaches`). On a tray the
+    /// (`top_from_reaches`). A neighbour the frame's edge cuts has too few
+    /// such directions, so it is measured from straight above instead
+    /// ([`Cycle::tops_of_clipped`]), and the arm comes back. On a tray the
     /// side camera cannot give the height: it looks along x, and any part
     /// in its line of sight before or behind this one merges with it in its
     /// view. Leaves `part_top_mm` unset (the side camera's value is used)
@@ -522,13 +524,14 @@ fn reach_mm(
     Ok((f[0] - a[0]).hypot(f[1] - a[1]))
 }
 
-/// The indices of the `located` parts that the positions in `exclude`
-/// set aside: for each position, the one part located nearest it, if it
-/// is the same part ([`same_part`]). One position is one part, so a part
-/// touching it (a plug against a crushed cup lies 36 mm from its centre,
-/// nearer than [`SAME_PART_MM`]) stays choosable.
-pub(crate) fn set_aside(exclude: &[[f64; 2]], located: &[[f64; 2]]) -> Vec<usize> {
-    exclude
+/// The indices of the `located` parts that `positions` name: for each
+/// position, the one part located nearest it, if it is the same part
+/// ([`same_part`]). One position is one part, so a part touching it (a
+/// plug against a crushed cup lies 36 mm from its centre, nearer than
+/// [`SAME_PART_MM`]) is not named by it: a part set aside leaves its
+/// neighbour choosable, and a part left on the table lists only itself.
+pub(crate) fn parts_named_by(positions: &[[f64; 2]], located: &[[f64; 2]]) -> Vec<usize> {
+    positions
         .iter()
         .filter_map(|e| {
             located
@@ -542,8 +545,11 @@ pub(crate) fn set_aside(exclude: &[[f64; 2]], located: &[[f64; 2]]) -> Vec<usize
         .collect()
 }
 
-/// Two sightings this near are the same part, mm (parts are at least their
-/// own size apart, about 70 mm for the cups).
+/// Two sightings this near are the same part, mm: one part seen from
+/// views far apart is located this far off at most (its sides in
+/// perspective, the plane it is located on). Touching parts can lie nearer
+/// (36 mm for a plug against a crushed cup), so where a position must name
+/// one part, the nearest is taken ([`parts_named_by`]).
 const SAME_PART_MM: f64 = 40.0;
 
 /// Two table positions (world mm) that are one part seen twice.
@@ -581,12 +587,12 @@ mod tests {
         // A plug set aside at (2, 1) mm, found again at (0, 0), with a
         // crushed cup touching it 36 mm away and a cup far off.
         let located = [[36.0, 0.0], [0.0, 0.0], [150.0, 0.0]];
-        assert_eq!(set_aside(&[[2.0, 1.0]], &located), vec![1]);
+        assert_eq!(parts_named_by(&[[2.0, 1.0]], &located), vec![1]);
         // The cup set aside instead: the plug stays choosable.
-        assert_eq!(set_aside(&[[35.0, 2.0]], &located), vec![0]);
+        assert_eq!(parts_named_by(&[[35.0, 2.0]], &located), vec![0]);
         // A position no part is near anymore sets none aside.
-        assert!(set_aside(&[[80.0, 80.0]], &located).is_empty());
-        assert!(set_aside(&[], &located).is_empty());
-        assert!(set_aside(&[[0.0, 0.0]], &[]).is_empty());
+        assert!(parts_named_by(&[[80.0, 80.0]], &located).is_empty());
+        assert!(parts_named_by(&[], &located).is_empty());
+        assert!(parts_named_by(&[[0.0, 0.0]], &[]).is_empty());
     }
 }

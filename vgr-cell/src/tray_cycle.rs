@@ -315,9 +315,9 @@ where
     /// its outline, all at the frame's edge, for its reaches to measure
     /// it (they err by up to 13 mm on the simulated trays, too much to
     /// tell a cup from the body's underside), so it is measured from
-    /// straight above ([`Cycle::measure_top_from_above`]), once a tray
-    /// cycle: the survey's part it is, the one whose centre is nearest
-    /// the clipped piece's centroid and within its reach of it. A piece
+    /// straight above ([`Cycle::measure_top_from_above`]), once per tray
+    /// cycle. The piece is the survey's part whose centre projects nearest
+    /// the piece's centroid, within that part's reach of it. A piece
     /// no surveyed part explains keeps no top (the tallest part is
     /// assumed). Leaves the arm at `view`.
     fn tops_of_clipped(

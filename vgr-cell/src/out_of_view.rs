@@ -148,8 +148,7 @@ where
         for pose in [low, high] {
             self.move_to(pose, Station::ObservationPose)?;
             let frame = self.capture_eye()?;
-            let parts = vgr_vision::find_parts(&frame.image, &tracker.parts)
-                .map_err(|e| self.vision_fault(e.into()))?;
+            let parts = self.find_parts(&frame)?;
             let piece = tracker
                 .nearest(&parts, &pose)
                 .map_err(|e| self.vision_fault(e.into()))?;

@@ -112,8 +112,7 @@ where
             self.move_to(tool, Station::ObservationPose)?;
             let frame = self.capture_eye()?;
             let tracker = perception::tracker(c, spot);
-            let parts = vgr_vision::find_parts(&frame.image, &tracker.parts)
-                .map_err(|e| self.vision_fault(e.into()))?;
+            let parts = self.find_parts(&frame)?;
             let mut free = true;
             for p in &parts {
                 let at = tracker

@@ -84,18 +84,14 @@ where
             self.record.search_poses += 1;
             let frame = self.capture_eye()?;
             let pose = self.arm_pose()?;
-            if let Some(tracker) = self.choose(&frame, &pose)? {
+            let parts = self.find_parts(&frame)?;
+            if let Some(tracker) = self.choose_among(&parts, &pose)? {
                 self.record.events.push(Event::FoundBySearch { pose });
                 self.observer.frame(FrameKind::Found, &frame.image);
                 return Ok(Some(tracker));
             }
             // The part under the camera (its mask holds the principal
             // point), if the frame's edge still cuts it.
-            let parts = vgr_vision::find_parts(
-                &frame.image,
-                &perception::parts_config(&self.config.vision),
-            )
-            .map_err(|e| self.vision_fault(e.into()))?;
             let centre = (
                 self.config.eye_camera.cx.round() as u32,
                 self.config.eye_camera.cy.round() as u32,
@@ -120,11 +116,26 @@ where
         frame: &Frame,
         pose: &WorldPose,
     ) -> Result<Option<TrackingEstimator>, CycleOutcome> {
+        let parts = self.find_parts(frame)?;
+        self.choose_among(&parts, pose)
+    }
+
+    /// The parts of `frame`, found as the cell's trackers find them
+    /// ([`perception::parts_config`]).
+    pub(crate) fn find_parts(&self, frame: &Frame) -> Result<Vec<FoundPart>, CycleOutcome> {
+        vgr_vision::find_parts(&frame.image, &perception::parts_config(&self.config.vision))
+            .map_err(|e| self.vision_fault(e.into()))
+    }
+
+    /// [`Cycle::choose`] among the `parts` of a frame taken at `pose`.
+    fn choose_among(
+        &mut self,
+        parts: &[FoundPart],
+        pose: &WorldPose,
+    ) -> Result<Option<TrackingEstimator>, CycleOutcome> {
         let c = self.config;
         // The tracker locates the parts now and follows the chosen one later.
         let tracker = perception::tracker(c, [0.0, 0.0]);
-        let parts = vgr_vision::find_parts(&frame.image, &tracker.parts)
-            .map_err(|e| self.vision_fault(e.into()))?;
         let located: Vec<[f64; 2]> = parts
             .iter()
             .map(|p| tracker.locate(pose, p.blob.centroid))
@@ -258,12 +269,11 @@ where
         type Seen = (Vec<FoundPart>, Option<FoundPart>, Vec<FoundPart>);
         let look = |cycle: &mut Self, pose: &WorldPose| -> Result<Seen, CycleOutcome> {
             let frame = cycle.capture_eye()?;
-            let (clipped, found): (Vec<FoundPart>, Vec<FoundPart>) =
-                vgr_vision::find_parts(&frame.image, &tracker.parts)
-                    .map_err(|e| cycle.vision_fault(e.into()))?
-                    .into_iter()
-                    .filter(|p| !p.merged)
-                    .partition(|p| p.blob.touches_border);
+            let (clipped, found): (Vec<FoundPart>, Vec<FoundPart>) = cycle
+                .find_parts(&frame)?
+                .into_iter()
+                .filter(|p| !p.merged)
+                .partition(|p| p.blob.touches_border);
             let target = tracker
                 .nearest(&found, pose)
                 .map_err(|e| cycle.vision_fault(e.into()))?
